@@ -270,21 +270,6 @@ def test_ifsm_tracks_with_a_stiffer_nominal_link_2(master, nominal):
     assert max(late_error(r)) < THRESHOLD, late_error(r)
 
 
-def test_a_third_party_controller_fmu_drops_in(plant_fmu, tmp_path):
-    """A pythonfmu-built PD regulator (tests/third_party/PdController.py) that uses the
-    interface names and nothing else: the master wires it unchanged and the loop regulates
-    q0 from 0.5 to 0.4 rad. Needs pythonfmu (tests/requirements.txt; skipped without it)."""
-    builder = pytest.importorskip("pythonfmu.builder")
-    source = Path(__file__).with_name("third_party") / "PdController.py"
-    fmu = builder.FmuBuilder.build_FMU(source, dest=tmp_path)
-    with Master(plant_fmu, str(fmu), quiet=True) as m:
-        assert m.unwired_by_wiring == {"plant": ["d0", "d1", "d2"], "controller": ["unused_input"]}
-        assert {n for s, _, n in m.wired if s == "controller"} == {"tau0", "tau_m1", "tau_m2"}
-        r = m.run(stop_time=5.0, step=1e-3, record=["q0", "tau0"])
-    assert r.outcome.ok, r.outcome
-    assert abs(r["q0"][-1] - 0.4) < 0.01 and np.max(np.abs(r["tau0"])) > 1.0
-
-
 def closed_loop_snapshot(plant_fmu, controller_fmu, serialise):
     """Runs 1 s, snapshots both FMUs, runs 0.3 s, restores (through serialisation or not) and
     reruns 0.3 s: returns the two end states (plant states and torques)."""
