@@ -1,8 +1,11 @@
 //! `cargo run --release -p packaging`: builds each FMU crate's shared object and writes
 //! `dist/<modelIdentifier>.fmu` = `modelDescription.xml` (generated from the crate's
-//! variable table) + `binaries/linux64/<modelIdentifier>.so` + `documentation/index.html`.
+//! variable table) + `binaries/linux64/<modelIdentifier>.so` + `documentation/index.html`,
+//! then the closed loop of the two as an SSP 1.0 archive, `dist/FlexibleSpaceRobot_IFSM.ssp`
+//! (see [`ssp`]).
 
 mod documentation;
+mod ssp;
 
 use model_description::ModelInfo;
 use std::io::Write;
@@ -86,6 +89,42 @@ fn run() -> Result<(), String> {
         write_fmu(&fmu, &so, &path)?;
         println!("wrote {}", path.display());
     }
+    write_system(&dist)?;
+    Ok(())
+}
+
+/// The system of the paper's Sec. 5 (plant + IFSM controller, wired by name, every
+/// parameter at its default).
+const SYSTEM: ssp::SystemInfo<'static> = ssp::SystemInfo {
+    name: "FlexibleSpaceRobot_IFSM",
+    description: "The fully flexible space robot (FlexibleSpaceRobot.fmu) in closed loop with the IFSM controller (IfsmController.fmu), every output wired to the input of the same name; parameter set paper = the scenario of Fu, Ai & Chen (Appl. Sci. 2021, 11, 11685, Sec. 5): 0-10 s, communication step 1 ms, controller mode IFSM",
+    parameter_set: "paper",
+    parameter_source: "resources/paper.ssv",
+    license: "MIT OR Apache-2.0",
+};
+
+/// `dist/FlexibleSpaceRobot_IFSM.ssp` from the FMUs just written to `dist/`.
+fn write_system(dist: &Path) -> Result<(), String> {
+    let components = [
+        ssp::Component {
+            name: "plant",
+            info: fmu_plant::variables::info(),
+        },
+        ssp::Component {
+            name: "controller",
+            info: fmu_controller::variables::info(),
+        },
+    ];
+    let fmus = components
+        .iter()
+        .map(|c| {
+            let path = dist.join(format!("{}.fmu", c.info.model_identifier));
+            std::fs::read(&path).map_err(|e| format!("reading {}: {e}", path.display()))
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    let path = dist.join(format!("{}.ssp", SYSTEM.name));
+    ssp::write_ssp(&path, &SYSTEM, &components, &fmus)?;
+    println!("wrote {}", path.display());
     Ok(())
 }
 
