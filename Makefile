@@ -4,7 +4,15 @@ PYTHON ?= python3
 PY      = $(VENV)/bin/python
 CARGO  ?= cargo
 
-.PHONY: demo test setup fmus rust-test pytest bench figures clean memcheck fuzz fuzz-ci fuzz-build
+.PHONY: demo test setup tools fmus rust-test pytest bench figures clean memcheck fuzz fuzz-ci fuzz-build
+
+## tools: importers the tests run that are not Python packages: the Rust fmi-sim
+## (tests/test_fmi_sim.py), installed into .tools/ (a few minutes' build, once)
+FMI_SIM_VERSION = 0.7.0
+FMI_SIM         = .tools/bin/fmi-sim
+tools: $(FMI_SIM)
+$(FMI_SIM):
+	$(CARGO) install fmi-sim --locked --version $(FMI_SIM_VERSION) --root .tools
 
 ## setup: Python virtual environment from tests/requirements.txt
 setup: $(VENV)/.installed
@@ -34,9 +42,9 @@ rust-test:
 	$(CARGO) build --release --lib -p fmu-plant -p fmu-controller
 	$(CARGO) test --workspace --release
 
-## pytest: FMPy tests on the FMUs in dist/
-pytest: setup fmus
-	$(PY) -m pytest tests -q
+## pytest: FMPy (and the other importers') tests on the FMUs in dist/
+pytest: setup fmus tools
+	FMI_SIM=$(abspath $(FMI_SIM)) $(PY) -m pytest tests -q
 
 ## test: every test
 test: rust-test pytest
@@ -68,5 +76,5 @@ fuzz-ci:
 	$(MAKE) fuzz FUZZ_SECONDS=30
 
 clean:
-	rm -rf dist out $(VENV)
+	rm -rf dist out $(VENV) .tools
 	$(CARGO) clean
