@@ -4,7 +4,7 @@ PYTHON ?= python3
 PY      = $(VENV)/bin/python
 CARGO  ?= cargo
 
-.PHONY: demo test setup tools fmus rust-test pytest bench figures clean memcheck fuzz fuzz-ci fuzz-build
+.PHONY: demo test setup tools fmus rust-test pytest bench figures sweep clean memcheck fuzz fuzz-ci fuzz-build
 
 ## tools: importers the tests run that are not Python packages: the Rust fmi-sim
 ## (tests/test_fmi_sim.py), installed into .tools/ (a few minutes' build, once)
@@ -48,6 +48,14 @@ pytest: setup fmus tools
 
 ## test: every test
 test: rust-test pytest
+
+## sweep: Monte Carlo robustness study of the closed loop on Dask (IFSM; the controller's
+## nominal_* within +-20 %, disturbances 0-5 N.m on d0..d2): out/sweep/sweep.csv, sweep.png,
+## summary.md. SWEEP_FLAGS="--scheduler tcp://HOST:8786" runs it on an existing cluster.
+SWEEP_RUNS  ?= 1000
+SWEEP_FLAGS ?=
+sweep: setup fmus
+	$(PY) tests/sweep.py --runs $(SWEEP_RUNS) --out out/sweep $(SWEEP_FLAGS)
 
 ## bench: criterion benchmarks (figures in docs/PERFORMANCE.md)
 bench:

@@ -14,6 +14,13 @@ their model descriptions. One FMU is the "plant" (outputs read first), the other
 An FMU error (FMICallException), a non-finite value or a user bound ends the run early
 and becomes an `Outcome` (status, time, FMU, variable, message, captured log lines)
 instead of a traceback. The log is captured through FMPy's logger proxy.
+
+By default every `Master.run()` instantiates both FMUs and frees them at the end. For
+many runs of the same pair (parameter studies, tests/sweep.py) `Master.run(..., reuse=True)`
+or a `Master.session()` keeps ONE instance of each FMU and calls fmi2Reset between runs
+(FMPy's parameter-variation pattern: instantiate once, then per run reset,
+setupExperiment, start values, enter/exit initialisation, step); the results are the
+same as with fresh instances (tests/test_sweep.py checks bit-identity).
 """
 
 from __future__ import annotations
@@ -303,6 +310,92 @@ class _Instance:
             pass
 
 
+class Session:
+    """Persistent instances of a Master's two FMUs, reused across runs through fmi2Reset.
+
+    `session.run(...)` takes the arguments of `Master.run()`. The first run instantiates
+    both FMUs; every later run calls fmi2Reset on each (allowed also after fmi2Error and
+    fmi2Discard, not after fmi2Fatal: FMI 2.0 Sec. 4.2.4) instead, then proceeds as a fresh run
+    (setupExperiment, start values, initialisation, steps). At the end of a run each
+    instance is terminated (as a fresh run does before freeing it), except one that
+    returned fmi2Error (its only allowed calls are reset and free) or fmi2Fatal (freed
+    and instantiated anew at the next run, as is one whose reset fails or whose
+    `logging_on` changes). `instantiations` and `resets` count the calls per role.
+    Not thread-safe: use one Session per thread. `close()` (or Master.close()) frees
+    the instances.
+    """
+
+    def __init__(self, master: "Master"):
+        self.master = master
+        self.logger = _Logger()
+        self.instances: dict[str, _Instance] = {}
+        self._logging_on: dict[str, bool] = {}
+        self.instantiations = {r: 0 for r in ROLES}
+        self.resets = {r: 0 for r in ROLES}
+        self.runs = 0
+        self.closed = False
+
+    def run(self, *args, **kw) -> "Result":
+        """One co-simulation on the reused instances; the arguments of `Master.run()` (but `reuse`)."""
+        if self.closed:
+            raise RuntimeError("the session is closed")
+        return self.master._run(self, *args, **kw)
+
+    def _begin(self, echo_log):
+        self.logger.lines = []
+        self.logger.echo = echo_log
+        self.runs += 1
+
+    def _acquire(self, role, logging_on):
+        """The instance of `role`, reset (or instantiated); raises FMICallException if that fails."""
+        i = self.instances.get(role)
+        if i is not None and self._logging_on[role] != logging_on:
+            self._drop(role, terminate=False)
+            i = None
+        if i is not None:
+            i.elapsed = 0.0
+            try:
+                i.call(i.fmu.reset)
+                self.resets[role] += 1
+                return i
+            except FMICallException:
+                self._drop(role, terminate=False)  # instantiate anew below
+        i = _Instance(self.master.models[role], self.logger, logging_on)
+        self.instances[role] = i
+        self._logging_on[role] = logging_on
+        self.instantiations[role] += 1
+        return i
+
+    def _end(self, outcome, phase):
+        """After a run: terminate what may be terminated, free what ended in fmi2Fatal."""
+        for role, i in list(self.instances.items()):
+            failed = outcome.fmu == role and outcome.status in ("error", "fatal")
+            if failed and outcome.status == "fatal":
+                self._drop(role, terminate=False)
+            elif not failed and phase == "step":
+                try:
+                    i.call(i.fmu.terminate)
+                except FMICallException:
+                    pass  # the next run resets it (or instantiates anew if that fails)
+
+    def _drop(self, role, terminate):
+        i = self.instances.pop(role, None)
+        if i is not None:
+            i.free(terminate=terminate)
+
+    def close(self):
+        for role in list(self.instances):
+            self._drop(role, terminate=False)
+        self.logger.close()
+        self.closed = True
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
 class _Stop(Exception):
     def __init__(self, outcome):
         self.outcome = outcome
@@ -318,6 +411,7 @@ class Master:
     def __init__(self, plant: str, controller: str, quiet: bool = False):
         self.models = {"plant": _Model(plant, "plant"), "controller": _Model(controller, "controller")}
         self.quiet = quiet
+        self._session: Session | None = None
         self.wired: list[tuple[str, str, str]] = []
         self.unit_mismatch: list[str] = []
         for src, dst in (("plant", "controller"), ("controller", "plant")):
@@ -340,7 +434,15 @@ class Master:
         if not self.quiet:
             print(msg)
 
+    def session(self) -> Session:
+        """The Master's persistent Session (created on first use): what `run(reuse=True)` uses."""
+        if self._session is None or self._session.closed:
+            self._session = Session(self)
+        return self._session
+
     def close(self):
+        if self._session is not None:
+            self._session.close()
         for m in self.models.values():
             m.cleanup()
 
@@ -380,6 +482,7 @@ class Master:
         logging_on: bool = False,
         echo_log: bool = False,
         decimate: int = 1,
+        reuse: bool = False,
     ) -> Result:
         """Co-simulate from start_time to stop_time with communication step `step`.
 
@@ -388,7 +491,17 @@ class Master:
         signals: {"plant.x" or "controller.x" or "x": t -> value} for other unwired inputs.
         bounds: {name: limit on |value|, or (lo, hi)} on recorded/exchanged variables.
         decimate: keep every n-th communication point in the recording (the last always).
+        reuse: run on the persistent instances of `self.session()` (fmi2Reset between runs)
+            instead of instantiating and freeing both FMUs.
         """
+        return self._run(session=self.session() if reuse else None, stop_time=stop_time, step=step,
+                         start_time=start_time, start_values=start_values, record=record, disturbance=disturbance,
+                         disturbance_inputs=disturbance_inputs, signals=signals, bounds=bounds, tolerance=tolerance,
+                         logging_on=logging_on, echo_log=echo_log, decimate=decimate)
+
+    def _run(self, session, stop_time=10.0, step=1e-3, start_time=0.0, start_values=None, record=(),
+             disturbance=None, disturbance_inputs=("d0", "d1", "d2"), signals=None, bounds=None, tolerance=None,
+             logging_on=False, echo_log=False, decimate=1) -> Result:
         wall0 = time.perf_counter()
         start_values = start_values or {}
         unknown = set(start_values) - set(ROLES)
@@ -433,12 +546,19 @@ class Master:
         phase = "instantiate"
         current = None  # role whose call is in progress, for error attribution
         t = start_time
-        logger = _Logger(echo=echo_log)
+        if session is None:
+            logger = _Logger(echo=echo_log)
+        else:
+            session._begin(echo_log)
+            logger = session.logger
 
         try:
             for role in ROLES:
                 current = role
-                inst[role] = _Instance(self.models[role], logger, logging_on)
+                if session is None:
+                    inst[role] = _Instance(self.models[role], logger, logging_on)
+                else:
+                    inst[role] = session._acquire(role, logging_on)
             P, C = inst["plant"], inst["controller"]
 
             # Buffers. Read per FMU: the outputs it feeds, then the recorded/bounded values.
@@ -552,9 +672,12 @@ class Master:
             if phase != "step":
                 outcome.message = f"during {phase}: {outcome.message}"
         finally:
-            for role, i in inst.items():
-                i.free(terminate=outcome.status not in ("error", "fatal"))
-            logger.close()
+            if session is None:
+                for role, i in inst.items():
+                    i.free(terminate=outcome.status not in ("error", "fatal"))
+                logger.close()
+            else:
+                session._end(outcome, phase)
         if outcome.fmu and not outcome.log:
             outcome.log = logger.of(outcome.fmu)
         data = {key: v[:rec_i] for key, v in data.items()}
