@@ -1,5 +1,6 @@
 """Shared pytest fixtures: the FMUs in dist/ (built by `make fmus`)."""
 
+import os
 import sys
 from pathlib import Path
 
@@ -25,3 +26,15 @@ def plant_fmu() -> str:
 @pytest.fixture(scope="session")
 def controller_fmu() -> str:
     return _fmu("IfsmController")
+
+
+@pytest.fixture(autouse=True)
+def _keep_working_directory():
+    """Every test ends in the directory pytest started in. FMPy changes the process-wide
+    working directory into an FMU's binaries/ folder while it loads the shared object
+    (fmpy/fmi1.py, FMU.__init__), so FMUs loaded from several threads at once (the
+    64-thread tests of test_robustness.py) can leave the process in an extracted FMU's
+    folder, which is deleted afterwards; later tests would fail in os.getcwd()."""
+    cwd = os.getcwd()
+    yield
+    os.chdir(cwd)
