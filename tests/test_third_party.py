@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
 from pythonfmu.builder import FmuBuilder
 
 from cosim import Master
@@ -65,6 +66,10 @@ def stiffened(plant_fmu, scale):
 
     start = {v.name: float(v.start) for v in read_model_description(plant_fmu).modelVariables if v.name in STIFF}
     return {n: scale * x for n, x in start.items()}
+
+
+def test_the_third_party_fmus_are_valid_fmi_2(pd_fmu, rigid_fmu):
+    assert validate_fmu(pd_fmu) == [] and validate_fmu(rigid_fmu) == []
 
 
 # ------------------------------------------------------------------ (a) PD around our plant
