@@ -693,6 +693,13 @@ def _check_finite(values, names, role, t):
         raise _Stop(Outcome("nonfinite", t, role, None, bad[0], f"non-finite {', '.join(bad)} from {role}"))
 
 
+def wiring(plant: str, controller: str) -> list[tuple[str, str, str]]:
+    """(from role, to role, name) for every output of one FMU that feeds the input of the
+    same name and type of the other: the Master's rule, for other importers' set-ups."""
+    with Master(plant, controller, quiet=True) as m:
+        return list(m.wired)
+
+
 def cosimulate(plant: str, controller: str, quiet: bool = False, **kw) -> Result:
     """One run: `Master(plant, controller).run(**kw)`, cleaning up the extracted FMUs."""
     with Master(plant, controller, quiet=quiet) as m:

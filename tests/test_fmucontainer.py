@@ -72,7 +72,7 @@ from fmpy.validation import validate_fmu
 import fmu_manipulation_toolbox
 from fmu_manipulation_toolbox.assembly import Assembly
 
-from cosim import Master, _Logger
+from cosim import Master, _Logger, wiring
 
 STEP = 1e-3  # s: the paper's communication step, the container's internal step
 STOP = 10.0  # s: the paper's scenario
@@ -87,16 +87,11 @@ ISM = 3  # IfsmController's Mode enumeration: IFSM=1, IFSM_NV=2, ISM=3, ISM_NV=4
 
 # ---------------------------------------------------------------- helpers
 
-def wiring(plant, controller):
-    """Links (from_fmu, port, to_fmu, port) by the rule of tests/cosim.py: an output feeds the
-    input of the other FMU with the same name and the same type. FMUs are named by file name."""
-    md = {f: read_model_description(f) for f in (plant, controller)}
-    links = []
-    for src, dst in ((plant, controller), (controller, plant)):
-        outs = {v.name: v.type for v in md[src].modelVariables if v.causality == "output"}
-        ins = {v.name: v.type for v in md[dst].modelVariables if v.causality == "input"}
-        links += [[Path(src).name, n, Path(dst).name, n] for n, t in outs.items() if ins.get(n) == t]
-    return links
+def links(plant, controller):
+    """Container links [from_fmu, port, to_fmu, port] of our master's wiring (cosim.wiring);
+    FMUs are named by file name."""
+    name = {"plant": Path(plant).name, "controller": Path(controller).name}
+    return [[name[a], n, name[b], n] for a, b, n in wiring(plant, controller)]
 
 
 def outputs_of(fmu, keep=lambda v: True):
@@ -104,20 +99,20 @@ def outputs_of(fmu, keep=lambda v: True):
 
 
 def description(plant, controller, name, order=("plant", "controller"), keep=lambda v: True, **options):
-    """A JSON description: both FMUs in `order`, the links of `wiring`, every output (that `keep`
+    """A JSON description: both FMUs in `order`, our master's links, every output (that `keep`
     accepts) exposed under its own name, the other inputs (d0.., ref_*) and every parameter
     exposed by the auto rules. `options`: mt, sequential, ..."""
     files = {"plant": plant, "controller": controller}
     return {
         "name": name,
         "step_size": STEP,
-        "auto_link": False,  # the links are explicit: those of `wiring`
+        "auto_link": False,  # the links are explicit: our master's (`links`)
         "auto_input": True,
         "auto_output": True,
         "auto_parameter": True,
         **options,
         "fmu": [Path(files[r]).name for r in order],
-        "link": wiring(plant, controller),
+        "link": links(plant, controller),
         "output": [[Path(f).name, n, n] for f in (plant, controller) for n in outputs_of(f, keep)],
     }
 
@@ -167,8 +162,9 @@ def emulate(plant, controller, scheme, stop=STOP, h=STEP, controller_ints=None, 
     try:
         vp = {v.name: v.valueReference for v in mp.modelVariables}
         vc = {v.name: v.valueReference for v in mc.modelVariables}
-        x_names = [l[1] for l in wiring(plant, controller) if l[0] == Path(plant).name]
-        u_names = [l[1] for l in wiring(plant, controller) if l[0] == Path(controller).name]
+        wired = wiring(plant, controller)
+        x_names = [n for a, _, n in wired if a == "plant"]
+        u_names = [n for a, _, n in wired if a == "controller"]
         x_src, x_dst = [vp[n] for n in x_names], [vc[n] for n in x_names]
         u_src, u_dst = [vc[n] for n in u_names], [vp[n] for n in u_names]
         for name, value in (controller_ints or {}).items():
@@ -256,14 +252,15 @@ def master_run(plant_fmu, controller_fmu):
 
 # ---------------------------------------------------------------- tests
 
-def test_description_uses_the_masters_wiring(local, plant_fmu, controller_fmu):
-    """The generated links are exactly our master's wiring (23 links), and the container
-    keeps the plant -> controller -> plant loop at a 1 ms internal step."""
-    links = wiring(*local)
-    roles = {Path(plant_fmu).name: "plant", Path(controller_fmu).name: "controller"}
-    with Master(plant_fmu, controller_fmu, quiet=True) as m:
-        assert sorted((roles[a], roles[c], b) for a, b, c, d in links) == sorted(m.wired)
-    assert len(links) == 23 and all(b == d for a, b, c, d in links)
+def test_the_toolboxs_auto_link_is_our_masters_wiring(work, local, parallel):
+    """The toolbox's own by-name linking (auto_link) builds exactly the container of our
+    master's 23 explicit links: the two rules agree on these FMUs."""
+    assert len(links(*local)) == 23
+    auto = description(*local, "LoopAuto.fmu")
+    del auto["link"]
+    auto["auto_link"] = True
+    read = lambda fmu: zipfile.ZipFile(fmu).read("resources/container.txt")  # noqa: E731
+    assert read(build(work, auto)) == read(parallel)
 
 
 def test_container_layout_and_binary(parallel):
@@ -297,7 +294,7 @@ def test_cli_builds_the_same_container_from_csv(work, local, parallel):
     as CSV writes the same container.txt as the Python API from JSON."""
     plant, controller = (Path(f).name for f in local)
     rows = ["rule;from_fmu;from_port;to_fmu;to_port", f"FMU;{plant};;;", f"FMU;{controller};;;"]
-    rows += [f"LINK;{a};{b};{c};{d}" for a, b, c, d in wiring(*local)]
+    rows += [f"LINK;{a};{b};{c};{d}" for a, b, c, d in links(*local)]
     rows += [f"OUTPUT;{f};{n};;{n}" for f in (plant, controller) for n in outputs_of(str(work / f))]
     (work / "LoopCsv.csv").write_text("\n".join(rows) + "\n")
     tool = Path(sys.executable).parent / "fmucontainer"

@@ -66,7 +66,7 @@ from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd, read_ssv
 from fmpy.ssp.simulation import simulate_ssp
 
 from conftest import DIST
-from cosim import Master
+from cosim import Master, wiring
 
 try:
     from ecospy import EcosLib, EcosSimulation, EcosSimulationStructure, SimulationListener
@@ -115,16 +115,6 @@ def ecos_tmp(tmp_path_factory):
         mp.setenv("TMPDIR", str(tmp))
         EcosLib.set_log_level("err")
         yield tmp
-
-
-def wiring(plant_fmu, controller_fmu):
-    """(from, to, name): every output feeds the other FMU's input of the same name."""
-    md = {role: read_model_description(path) for role, path in (("plant", plant_fmu), ("controller", controller_fmu))}
-    out = []
-    for a, b in (("plant", "controller"), ("controller", "plant")):
-        inputs = {v.name for v in md[b].modelVariables if v.causality == "input"}
-        out += [(a, b, v.name) for v in md[a].modelVariables if v.causality == "output" and v.name in inputs]
-    return out
 
 
 def master_run(plant_fmu, controller_fmu, **plant_start):
