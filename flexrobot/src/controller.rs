@@ -14,30 +14,76 @@
 //! 5. motor law τ_m = (I + K_c)(τ_ns + τ_nf) − K_c K_m σ (Eq. (12)–(13)), τ0 = τ_oj[0].
 
 use crate::care::{CareError, lqr_gain};
-use crate::control::{Desired, FixedTimeGains, GainError, SlidingGains, positive};
 use crate::decomposition::{fast_subsystem, slow_subsystem, virtual_force_system};
 use crate::dynamics::{Robot, split};
+use crate::sliding_mode::{FixedTimeGains, GainError, SlidingGains, positive};
 use crate::state::{DELTA, N_DOF, Q0, QB, State, joint_deflection};
+use crate::trajectory::Desired;
 use nalgebra::{DMatrix, Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
 use std::fmt;
 
-/// Which law.
+/// Which law (the FMU's `mode`; the discriminant is its Enumeration value).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(i32)]
 pub enum Mode {
     /// Fixed-time sliding mode on the hybrid trajectory + fast LQR (the paper's IFSM).
-    Ifsm,
+    Ifsm = 1,
     /// Fixed-time sliding mode on q_d, no vibration suppression.
-    IfsmNv,
+    IfsmNv = 2,
     /// Conventional sliding mode on the hybrid trajectory + fast LQR.
-    Ism,
+    Ism = 3,
     /// Conventional sliding mode on q_d, no vibration suppression.
-    IsmNv,
+    IsmNv = 4,
 }
 
 impl Mode {
+    /// Every law, in the order of the discriminants.
+    pub const ALL: [Mode; 4] = [Mode::Ifsm, Mode::IfsmNv, Mode::Ism, Mode::IsmNv];
+
     /// Whether the vibration suppressors (virtual force, fast LQR) are on.
     pub fn suppresses_vibration(self) -> bool {
         matches!(self, Mode::Ifsm | Mode::Ism)
+    }
+
+    /// The paper's name of the law (Sec. 5), with `_` for its "-".
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Ifsm => "IFSM",
+            Mode::IfsmNv => "IFSM_NV",
+            Mode::Ism => "ISM",
+            Mode::IsmNv => "ISM_NV",
+        }
+    }
+
+    /// What the law is.
+    pub fn description(self) -> &'static str {
+        match self {
+            Mode::Ifsm => {
+                "fixed-time sliding mode on the hybrid trajectory + fast LQR + flexible compensation (the paper's IFSM)"
+            }
+            Mode::IfsmNv => "fixed-time sliding mode on q_d, no vibration suppression",
+            Mode::Ism => {
+                "conventional sliding mode (s = de/dt + lambda e) on the hybrid trajectory + fast LQR"
+            }
+            Mode::IsmNv => "conventional sliding mode on q_d, no vibration suppression",
+        }
+    }
+}
+
+impl From<Mode> for i32 {
+    fn from(m: Mode) -> i32 {
+        m as i32
+    }
+}
+
+impl TryFrom<i32> for Mode {
+    type Error = i32;
+    /// The law whose discriminant is `value`, or `value` back.
+    fn try_from(value: i32) -> Result<Self, i32> {
+        Mode::ALL
+            .into_iter()
+            .find(|&m| m as i32 == value)
+            .ok_or(value)
     }
 }
 
@@ -138,6 +184,13 @@ pub struct Command {
     pub s: Vector3<f64>,
     /// Virtual force F (zero for the -NV laws).
     pub force: Vector3<f64>,
+}
+
+impl Command {
+    /// [τ0, τ_m1, τ_m2]: the outputs that drive the plant.
+    pub fn torques(&self) -> [f64; 3] {
+        [self.tau0, self.tau_m[0], self.tau_m[1]]
+    }
 }
 
 /// One LQR design problem: minimise ∫ xᵀQx + uᵀRu for ẋ = Ax + Bu.
@@ -298,7 +351,7 @@ impl Controller {
         if from_state {
             for i in 0..3 {
                 z[i] = y0[Q0 + i] - desired.q[i];
-                z[3 + i] = y0[N_DOF + Q0 + i] - desired.qd[i];
+                z[3 + i] = y0[N_DOF + Q0 + i] - desired.q_dot[i];
             }
         }
         z
@@ -316,7 +369,7 @@ impl Controller {
         }
         for i in 0..3 {
             qs[4 + i] = y[Q0 + i] - desired.q[i];
-            qs[11 + i] = y[N_DOF + Q0 + i] - desired.qd[i];
+            qs[11 + i] = y[N_DOF + Q0 + i] - desired.q_dot[i];
         }
         -(self.ks * qs)
     }
@@ -349,11 +402,11 @@ impl Controller {
             let ehd = z.fixed_rows::<3>(3).into_owned();
             (
                 desired.q + eh,
-                desired.qd + ehd,
-                desired.qdd + dz.fixed_rows::<3>(3),
+                desired.q_dot + ehd,
+                desired.q_ddot + dz.fixed_rows::<3>(3),
             )
         } else {
-            (desired.q, desired.qd, desired.qdd)
+            (desired.q, desired.q_dot, desired.q_ddot)
         };
         let (er, erd) = (q - q_ref, qdot - qd_ref);
         let (v, s) = match self.mode {

@@ -5,18 +5,21 @@
 //!
 //! Pure Rust, no FMI: parameters ([`params`]), coordinates ([`state`]), kinematics and
 //! dynamics ([`kinematics`], [`dynamics`]), ODE steppers ([`integrate`]), the
-//! slow/fast decomposition ([`decomposition`]) and the control laws ([`control`]).
+//! slow/fast decomposition ([`decomposition`]), the desired trajectory
+//! ([`trajectory`]), the sliding-mode laws ([`sliding_mode`]), the Riccati solver
+//! ([`care`]) and the integrated controller built from them ([`controller`]).
 //! Fixed-size nalgebra types throughout: no heap allocation per evaluation or step.
 
 pub mod care;
-pub mod control;
 pub mod controller;
 pub mod decomposition;
 pub mod dynamics;
 pub mod integrate;
 pub mod kinematics;
 pub mod params;
+pub mod sliding_mode;
 pub mod state;
+pub mod trajectory;
 
 pub use dynamics::{DynamicsError, Inputs, Robot};
 pub use params::{ParamError, Params};

@@ -1,10 +1,10 @@
 //! The controller closed around the plant in pure Rust (no FMI): 1 ms zero-order hold of
 //! the command, the plant integrated by Dormand–Prince, the hybrid trajectory by RK4.
 
-use flexrobot::control::paper_trajectory;
 use flexrobot::controller::{Controller, ControllerGains, Hybrid, Mode};
 use flexrobot::integrate::{Integrator, Method, Tolerances};
 use flexrobot::state::{N_STATES, initial_state};
+use flexrobot::trajectory::paper_trajectory;
 use flexrobot::{Inputs, Params, Robot, State};
 
 struct Run {

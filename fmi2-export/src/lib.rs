@@ -88,6 +88,7 @@ pub mod logging;
 mod model;
 pub mod serial;
 pub mod state_machine;
+pub mod table;
 pub mod uri;
 
 pub use fmi_sys;

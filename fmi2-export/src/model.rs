@@ -10,6 +10,9 @@
 
 use model_description::ModelInfo;
 
+use crate::serial::{Reader, Writer};
+use crate::table::Table;
+
 /// An error a model hook reports; the layer logs `message` and returns `status`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelError {
@@ -88,8 +91,15 @@ pub enum Interface {
 
 /// A model behind an FMU. `Clone` is the FMU-state snapshot (`fmi2GetFMUstate`).
 pub trait Model: Clone + Default + Send + 'static {
-    /// The variable table and identity (static; also used by packaging for the XML).
-    fn info() -> &'static ModelInfo;
+    /// The variables, declared once (see [`crate::table`]): value references, the
+    /// `modelDescription.xml`, `fmi2Get*`/`fmi2Set*` dispatch and the variable part of
+    /// the FMU state all follow from it.
+    fn table() -> &'static Table<Self>;
+
+    /// The identity and interface (also used by packaging for the XML).
+    fn info() -> &'static ModelInfo {
+        Self::table().info()
+    }
 
     /// A new instance with every variable at its start value (by default
     /// `Self::default()`). `resource_dir` is the decoded file-system path of the FMU's
@@ -119,28 +129,9 @@ pub trait Model: Clone + Default + Send + 'static {
     /// calculated parameters and initial values.
     fn exit_initialization(&mut self) -> ModelResult;
 
-    /// Value of the Real `vr` (exists, is a Real). Must not return NaN as a valid value.
-    fn get_real(&mut self, vr: u32) -> ModelResult<f64>;
-    /// Set the Real `vr` (exists, is a Real, may be set in the current state).
-    /// Non-finite values are rejected by the layer before this is called.
-    fn set_real(&mut self, vr: u32, value: f64) -> ModelResult;
-
-    /// Value of the Integer or Enumeration `vr`.
-    fn get_integer(&mut self, vr: u32) -> ModelResult<i32> {
-        Err(ModelError::no_variable("Integer", vr))
-    }
-    /// Set the Integer or Enumeration `vr`.
-    fn set_integer(&mut self, vr: u32, _value: i32) -> ModelResult {
-        Err(ModelError::no_variable("Integer", vr))
-    }
-    /// Value of the Boolean `vr`.
-    fn get_boolean(&mut self, vr: u32) -> ModelResult<bool> {
-        Err(ModelError::no_variable("Boolean", vr))
-    }
-    /// Set the Boolean `vr`.
-    fn set_boolean(&mut self, vr: u32, _value: bool) -> ModelResult {
-        Err(ModelError::no_variable("Boolean", vr))
-    }
+    /// Called after `fmi2Set*` changed variables (e.g. to drop a value computed from
+    /// the old ones).
+    fn changed(&mut self) {}
 
     /// Co-Simulation: advance from `t` (the FMU's current time, already checked) by `h`
     /// (> 0 and finite, already checked), inputs held.
@@ -173,10 +164,33 @@ pub trait Model: Clone + Default + Send + 'static {
         Ok(())
     }
 
-    /// Append the model's complete state to `out` (for `fmi2SerializeFMUstate`); the
-    /// layer adds the format header (version, model identity, GUID) and a checksum.
-    fn serialize(&self, out: &mut Vec<u8>);
+    /// Writes the model's state beyond its stored variables (which [`Table::save`]
+    /// writes), e.g. an integrator's carried step size, for `fmi2SerializeFMUstate`.
+    fn save_internal(&self, _w: &mut Writer) {}
+
+    /// Reads what [`Model::save_internal`] wrote into a model whose variables are
+    /// already restored; must reject (not panic on) anything else.
+    fn load_internal(&mut self, _r: &mut Reader) -> ModelResult {
+        Ok(())
+    }
+
+    /// Append the model's complete state to `out` (for `fmi2SerializeFMUstate`): the
+    /// stored variables, then [`Model::save_internal`]. The layer adds the format
+    /// header (version, model identity, GUID) and a checksum.
+    fn serialize(&self, out: &mut Vec<u8>) {
+        let mut w = Writer::new(out);
+        Self::table().save(self, &mut w);
+        self.save_internal(&mut w);
+    }
+
     /// Rebuild a model from bytes written by [`Model::serialize`] of the same model;
-    /// must reject (not panic on) anything else.
-    fn deserialize(bytes: &[u8]) -> ModelResult<Self>;
+    /// rejects (never panics on) anything else.
+    fn deserialize(bytes: &[u8]) -> ModelResult<Self> {
+        let mut r = Reader::new(bytes);
+        let mut m = Self::default();
+        Self::table().load(&mut m, &mut r)?;
+        m.load_internal(&mut r)?;
+        r.finish()?;
+        Ok(m)
+    }
 }

@@ -22,7 +22,14 @@ use std::sync::{Mutex, OnceLock};
 
 use fmi2_export::Model;
 use fmi2_export::fmi_sys::fmi2::{self as f, Fmi2Binding, fmi2Component, fmi2FMUstate, fmi2Status};
-use model::{Oscillator, vr};
+use model::Oscillator;
+
+/// The value reference of the example's variable `name`.
+fn vr(name: &str) -> u32 {
+    Oscillator::info()
+        .vr(name)
+        .expect("a variable of the example")
+}
 
 const OK: fmi2Status = f::fmi2Status_fmi2OK;
 const DISCARD: fmi2Status = f::fmi2Status_fmi2Discard;
@@ -285,12 +292,12 @@ fn version_and_platform() {
 #[test]
 fn co_simulation_follows_the_exact_solution() {
     let i = Instance::cs("cs_exact").initialized(Some(10.0));
-    assert_eq!(i.get(vr::OMEGA), Ok(2.0));
+    assert_eq!(i.get(vr("omega")), Ok(2.0));
     let t = i.steps(0.0, 0.01, 100);
     assert!(
-        (i.get(vr::X).unwrap() - exact_x(t)).abs() < 1e-9,
+        (i.get(vr("x")).unwrap() - exact_x(t)).abs() < 1e-9,
         "x({t}) = {:?} vs {}",
-        i.get(vr::X),
+        i.get(vr("x")),
         exact_x(t)
     );
     let mut last = 0.0;
@@ -303,7 +310,7 @@ fn co_simulation_follows_the_exact_solution() {
     assert_eq!(last, t);
     assert_eq!(unsafe { fmu().fmi2Terminate(i.c) }, OK);
     assert_eq!(
-        i.get(vr::V).map(f64::is_finite),
+        i.get(vr("v")).map(f64::is_finite),
         Ok(true),
         "outputs readable after terminate"
     );
@@ -359,7 +366,7 @@ fn model_exchange_through_the_c_api() {
         }
     }
     assert!(
-        (i.get(vr::X).unwrap() - exact_x(t)).abs() < 1e-3,
+        (i.get(vr("x")).unwrap() - exact_x(t)).abs() < 1e-3,
         "explicit Euler, h = 1e-4"
     );
     // Wrong lengths and non-finite states.
@@ -479,7 +486,7 @@ fn illegal_call_sequence_is_an_error_then_reset_recovers() {
         "fmi2DoStep: illegal call sequence (state Instantiated)",
     );
     // Now in the Error state: inspection is allowed, stepping is not.
-    assert_eq!(i.get(vr::X), Ok(1.0));
+    assert_eq!(i.get(vr("x")), Ok(1.0));
     assert_eq!(unsafe { fmu().fmi2EnterInitializationMode(i.c) }, ERROR);
     assert_logged(
         "sequence",
@@ -501,7 +508,7 @@ fn illegal_call_sequence_is_an_error_then_reset_recovers() {
 #[test]
 fn variable_access_rules() {
     let i = Instance::cs("access");
-    assert_eq!(i.set(vr::F, f64::NAN), ERROR);
+    assert_eq!(i.set(vr("F"), f64::NAN), ERROR);
     assert_logged(
         "access",
         log::Level::Error,
@@ -516,21 +523,21 @@ fn variable_access_rules() {
     );
     assert_eq!(i.reset(), OK);
     assert_eq!(
-        i.get(vr::OMEGA),
+        i.get(vr("omega")),
         Err(ERROR),
         "GetReal is not allowed before initialisation"
     );
     assert_eq!(i.reset(), OK);
-    assert_eq!(i.set(vr::OMEGA, 1.0), ERROR);
+    assert_eq!(i.set(vr("omega"), 1.0), ERROR);
     assert_logged(
         "access",
         log::Level::Error,
         "cannot set `omega` (fixed calculatedParameter, initial calculated)",
     );
     assert_eq!(i.reset(), OK);
-    assert_eq!(i.set(vr::DER_V, 1.0), ERROR);
+    assert_eq!(i.set(vr("der(v)"), 1.0), ERROR);
     assert_eq!(i.reset(), OK);
-    assert_eq!(i.set_int(vr::METHOD, 3), ERROR);
+    assert_eq!(i.set_int(vr("method"), 3), ERROR);
     assert_logged(
         "access",
         log::Level::Error,
@@ -538,29 +545,34 @@ fn variable_access_rules() {
     );
     assert_eq!(i.reset(), OK);
     // Before initialisation: states (initial exact) and parameters are settable.
-    for (v, x) in [(vr::X, 0.5), (vr::K, 9.0), (vr::M, 1.0), (vr::F, 0.0)] {
+    for (v, x) in [
+        (vr("x"), 0.5),
+        (vr("k"), 9.0),
+        (vr("m"), 1.0),
+        (vr("F"), 0.0),
+    ] {
         assert_eq!(i.set(v, x), OK);
     }
-    assert_eq!(i.set_int(vr::METHOD, 1), OK);
+    assert_eq!(i.set_int(vr("method"), 1), OK);
     let mut b = 7;
     assert_eq!(
-        unsafe { fmu().fmi2GetBoolean(i.c, &vr::DISCARD, 1, &mut b) },
+        unsafe { fmu().fmi2GetBoolean(i.c, &vr("discard_beyond_x_max"), 1, &mut b) },
         ERROR,
         "not before initialisation"
     );
     assert_eq!(i.reset(), OK);
-    assert_eq!(i.set(vr::K, 9.0), OK);
+    assert_eq!(i.set(vr("k"), 9.0), OK);
     let i = i.initialized(None);
-    assert_eq!(i.get(vr::OMEGA), Ok(3.0));
+    assert_eq!(i.get(vr("omega")), Ok(3.0));
     assert_eq!(
-        unsafe { fmu().fmi2GetBoolean(i.c, &vr::DISCARD, 1, &mut b) },
+        unsafe { fmu().fmi2GetBoolean(i.c, &vr("discard_beyond_x_max"), 1, &mut b) },
         OK
     );
     assert_eq!(b, 1);
     // After initialisation: inputs and tunable parameters only.
-    assert_eq!(i.set(vr::F, 1.0), OK);
-    assert_eq!(i.set(vr::C, 0.2), OK);
-    assert_eq!(i.set(vr::K, 1.0), ERROR);
+    assert_eq!(i.set(vr("F"), 1.0), OK);
+    assert_eq!(i.set(vr("c"), 0.2), OK);
+    assert_eq!(i.set(vr("k"), 1.0), ERROR);
     assert_logged(
         "access",
         log::Level::Error,
@@ -568,7 +580,7 @@ fn variable_access_rules() {
     );
     assert_eq!(i.reset(), OK);
     let i = i.initialized(None);
-    assert_eq!(i.set(vr::X, 1.0), ERROR);
+    assert_eq!(i.set(vr("x"), 1.0), ERROR);
     assert_logged(
         "access",
         log::Level::Error,
@@ -601,7 +613,7 @@ fn variable_access_rules() {
     );
     let mut v = [0i32];
     assert_eq!(
-        unsafe { fmu().fmi2GetInteger(i.c, &vr::X, 1, v.as_mut_ptr()) },
+        unsafe { fmu().fmi2GetInteger(i.c, &vr("x"), 1, v.as_mut_ptr()) },
         OK,
         "Integer vr 0 is `substeps`"
     );
@@ -644,8 +656,8 @@ fn step_arguments_are_checked() {
 #[test]
 fn discard_terminates_the_simulation() {
     let i = Instance::cs("discard").initialized(None);
-    assert_eq!(i.set(vr::X_MAX, 2.0), OK);
-    assert_eq!(i.set(vr::F, 100.0), OK); // x ~ 1 + 50 t^2
+    assert_eq!(i.set(vr("x_max"), 2.0), OK);
+    assert_eq!(i.set(vr("F"), 100.0), OK); // x ~ 1 + 50 t^2
     let t = i.steps(0.0, 0.1, 1);
     assert_eq!(i.step(t, 0.1), DISCARD);
     assert_logged(
@@ -676,7 +688,7 @@ fn discard_terminates_the_simulation() {
 #[test]
 fn unsupported_functions() {
     let i = Instance::cs("unsupported").initialized(None);
-    let (vrs, order, value) = ([vr::F], [1], [0.0]);
+    let (vrs, order, value) = ([vr("F")], [1], [0.0]);
     let (mut n, mut s): (i32, f::fmi2String) = (0, ptr::null());
     unsafe {
         assert_eq!(
@@ -741,15 +753,15 @@ fn fmu_state_round_trips_bit_for_bit() {
     let saved = a.get_state();
     let bytes = a.serialize(saved);
     let t_end = a.steps(t, 0.01, 50);
-    let after = (a.get(vr::X).unwrap(), a.get(vr::V).unwrap());
+    let after = (a.get(vr("x")).unwrap(), a.get(vr("v")).unwrap());
 
     // Restore in place and redo: bit-identical.
     assert_eq!(unsafe { fmu().fmi2SetFMUstate(a.c, saved) }, OK);
     assert_eq!(a.steps(t, 0.01, 50), t_end);
     assert_eq!(
         (
-            a.get(vr::X).unwrap().to_bits(),
-            a.get(vr::V).unwrap().to_bits()
+            a.get(vr("x")).unwrap().to_bits(),
+            a.get(vr("v")).unwrap().to_bits()
         ),
         (after.0.to_bits(), after.1.to_bits())
     );
@@ -764,7 +776,7 @@ fn fmu_state_round_trips_bit_for_bit() {
     );
     assert_eq!(unsafe { fmu().fmi2SetFMUstate(b.c, restored) }, OK);
     assert_eq!(b.steps(t, 0.01, 50), t_end);
-    assert_eq!(b.get(vr::X).unwrap().to_bits(), after.0.to_bits());
+    assert_eq!(b.get(vr("x")).unwrap().to_bits(), after.0.to_bits());
 
     // Overwrite an existing state, then free both.
     let mut existing = saved;
@@ -854,10 +866,10 @@ fn instances_are_independent_across_threads() {
         .map(|k| {
             std::thread::spawn(move || {
                 let i = Instance::cs(&format!("thread{k}"));
-                assert_eq!(i.set(vr::K, 4.0 * f64::from(k + 1)), OK);
+                assert_eq!(i.set(vr("k"), 4.0 * f64::from(k + 1)), OK);
                 let i = i.initialized(None);
                 i.steps(0.0, 0.01, 200);
-                (k, i.get(vr::OMEGA).unwrap(), i.get(vr::X).unwrap())
+                (k, i.get(vr("omega")).unwrap(), i.get(vr("x")).unwrap())
             })
         })
         .collect();
@@ -871,7 +883,7 @@ fn instances_are_independent_across_threads() {
         Instance::cs("inter_a").initialized(None),
         Instance::cs("inter_b").initialized(None),
     );
-    assert_eq!(b.set(vr::F, 10.0), OK);
+    assert_eq!(b.set(vr("F"), 10.0), OK);
     for n in 0..10 {
         let t = f64::from(n) * 0.1;
         assert_eq!((a.step(t, 0.1), b.step(t, 0.1)), (OK, OK));
@@ -879,18 +891,18 @@ fn instances_are_independent_across_threads() {
     let alone = Instance::cs("inter_alone").initialized(None);
     alone.steps(0.0, 0.1, 10);
     assert_eq!(
-        a.get(vr::X).unwrap().to_bits(),
-        alone.get(vr::X).unwrap().to_bits(),
+        a.get(vr("x")).unwrap().to_bits(),
+        alone.get(vr("x")).unwrap().to_bits(),
         "b's input does not reach a"
     );
-    assert_ne!(a.get(vr::X), b.get(vr::X));
+    assert_ne!(a.get(vr("x")), b.get(vr("x")));
 }
 
 #[test]
 fn panic_in_the_model_is_fatal() {
     let i = Instance::cs("panic").initialized(None);
     assert_eq!(
-        i.set_int(vr::SUBSTEPS, 0),
+        i.set_int(vr("substeps"), 0),
         OK,
         "tunable; the example only checks it at initialisation"
     );
@@ -912,7 +924,7 @@ fn panic_in_the_model_is_fatal() {
 fn model_errors_put_the_instance_in_error() {
     let i = Instance::cs("model_error");
     assert_eq!(i.setup(None), OK);
-    assert_eq!(i.set(vr::M, -1.0), OK);
+    assert_eq!(i.set(vr("m"), -1.0), OK);
     unsafe {
         assert_eq!(fmu().fmi2EnterInitializationMode(i.c), OK);
         assert_eq!(fmu().fmi2ExitInitializationMode(i.c), ERROR);
@@ -922,16 +934,16 @@ fn model_errors_put_the_instance_in_error() {
         log::Level::Error,
         "fmi2ExitInitializationMode: parameter m = -1 must be positive",
     );
-    assert_eq!(i.get(vr::M), Ok(-1.0), "values stay readable in Error");
+    assert_eq!(i.get(vr("m")), Ok(-1.0), "values stay readable in Error");
     assert_eq!(i.reset(), OK);
     assert_eq!(
-        i.get(vr::M),
+        i.get(vr("m")),
         Err(ERROR),
         "not readable before initialisation"
     );
     assert_eq!(i.reset(), OK);
     let i = i.initialized(None);
-    assert_eq!(i.get(vr::M), Ok(1.0), "reset restored the start values");
+    assert_eq!(i.get(vr("m")), Ok(1.0), "reset restored the start values");
 }
 
 #[test]

@@ -8,33 +8,81 @@
 
 pub mod variables;
 
-use flexrobot::control::{Desired, paper_trajectory};
 use flexrobot::controller::{Command, Controller, ControllerGains, Hybrid, Mode};
 use flexrobot::integrate::{Integrator, Method, Tolerances};
 use flexrobot::params::SPECS;
 use flexrobot::state::initial_state;
+use flexrobot::trajectory::{Desired, paper_trajectory};
 use flexrobot::{Params, Robot, State};
 use fmi2_export::serial::{Reader, Writer};
+use fmi2_export::table::Table;
 use fmi2_export::{Experiment, Model, ModelError, ModelResult};
-use model_description::ModelInfo;
 use nalgebra::Vector3;
-use variables::{exponents_to_array, gains_from_array, gains_to_array, vr};
 
 /// Step of the RK4 integration of the (linear, slow) hybrid generator within a step [s].
 const HYBRID_STEP: f64 = 1e-3;
+
+/// The `Trajectory` enumeration: where the desired trajectory comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(i32)]
+pub enum Trajectory {
+    /// The paper's trajectory of Sec. 5.
+    Paper = 1,
+    /// q_d, q̇_d, q̈_d from the `ref_*` inputs.
+    Inputs = 2,
+}
+
+impl Trajectory {
+    /// The items, in the order of their values.
+    pub const ALL: [Self; 2] = [Self::Paper, Self::Inputs];
+
+    /// The item's name in `modelDescription.xml`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "Paper",
+            Self::Inputs => "Inputs",
+        }
+    }
+
+    /// The item's description.
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::Paper => {
+                "q_d0 = cos(pi t/5) - 1, q_d1 = sin(pi t/5), q_d2 = cos(pi t/5) (Sec. 5)"
+            }
+            Self::Inputs => "q_d and its first and second derivatives from the ref_* inputs",
+        }
+    }
+}
+
+impl From<Trajectory> for i32 {
+    fn from(t: Trajectory) -> i32 {
+        t as i32
+    }
+}
+
+impl TryFrom<i32> for Trajectory {
+    type Error = i32;
+    fn try_from(value: i32) -> Result<Self, i32> {
+        Self::ALL
+            .into_iter()
+            .find(|&t| t as i32 == value)
+            .ok_or(value)
+    }
+}
 
 /// One instance of the controller.
 #[derive(Clone, Debug)]
 pub struct IfsmController {
     /// Measured plant state (inputs).
     y: State,
-    /// ref_* inputs.
+    /// ref_* inputs: q_d, q̇_d, q̈_d.
     reference: [f64; 9],
+    /// The controller's model of the plant's parameters, in `SPECS` order.
     nominal: [f64; 14],
-    gains: [f64; 26],
-    exponents: [i32; 8],
-    mode: i32,
-    trajectory: i32,
+    gains: ControllerGains,
+    mode: Mode,
+    trajectory: Trajectory,
     eh_from_state: bool,
     /// Current time (start of the next step).
     time: f64,
@@ -52,15 +100,13 @@ pub struct IfsmController {
 
 impl Default for IfsmController {
     fn default() -> Self {
-        let g = ControllerGains::default();
         Self {
             y: initial_state(),
             reference: [0.0; 9],
             nominal: SPECS.map(|s| s.default),
-            gains: gains_to_array(&g),
-            exponents: exponents_to_array(&g),
-            mode: 1,
-            trajectory: 1,
+            gains: ControllerGains::default(),
+            mode: Mode::Ifsm,
+            trajectory: Trajectory::Paper,
             eh_from_state: true,
             time: 0.0,
             z: Hybrid::zeros(),
@@ -71,23 +117,15 @@ impl Default for IfsmController {
     }
 }
 
-fn mode_of(v: i32) -> Option<Mode> {
-    [Mode::Ifsm, Mode::IfsmNv, Mode::Ism, Mode::IsmNv]
-        .get((v - 1) as usize)
-        .copied()
-}
-
 impl IfsmController {
     fn desired(&self, t: f64) -> Desired {
-        if self.trajectory == 2 {
-            let r = &self.reference;
-            Desired {
-                q: Vector3::new(r[0], r[1], r[2]),
-                qd: Vector3::new(r[3], r[4], r[5]),
-                qdd: Vector3::new(r[6], r[7], r[8]),
+        match self.trajectory {
+            Trajectory::Inputs => {
+                let [q, q_dot, q_ddot] =
+                    [0, 3, 6].map(|k| Vector3::from_column_slice(&self.reference[k..k + 3]));
+                Desired { q, q_dot, q_ddot }
             }
-        } else {
-            paper_trajectory(t)
+            Trajectory::Paper => paper_trajectory(t),
         }
     }
 
@@ -100,10 +138,8 @@ impl IfsmController {
                 e.name, e.value
             ))
         })?;
-        let mode = mode_of(self.mode)
-            .ok_or_else(|| ModelError::error(format!("mode = {} is not a Mode item", self.mode)))?;
-        let gains = gains_from_array(&self.gains, &self.exponents);
-        Controller::new(mode, nominal, gains, y).map_err(|e| ModelError::error(e.to_string()))
+        Controller::new(self.mode, nominal, self.gains, y)
+            .map_err(|e| ModelError::error(e.to_string()))
     }
 
     /// The controller: the designed one, or during initialisation one designed now.
@@ -123,6 +159,13 @@ impl IfsmController {
         }
     }
 
+    /// The fixed-time bound of Eq. (35) for the gains as set.
+    fn t_fixed(&self) -> ModelResult<f64> {
+        let g = self.gains.fixed_time;
+        g.validate().map_err(|e| ModelError::error(e.to_string()))?;
+        Ok(g.t_fixed())
+    }
+
     fn command(&mut self) -> ModelResult<Command> {
         if let Some(cmd) = self.cached {
             return Ok(cmd);
@@ -133,8 +176,7 @@ impl IfsmController {
             .ok_or_else(|| {
                 ModelError::error("the nominal model is singular at the measured state")
             })?;
-        let values = [cmd.tau0, cmd.tau_m[0], cmd.tau_m[1]];
-        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+        if let Some(i) = cmd.torques().iter().position(|v| !v.is_finite()) {
             return Err(ModelError::error(format!(
                 "the command {} is not finite at t = {} s",
                 ["tau0", "tau_m1", "tau_m2"][i],
@@ -147,8 +189,12 @@ impl IfsmController {
 }
 
 impl Model for IfsmController {
-    fn info() -> &'static ModelInfo {
-        variables::info()
+    fn table() -> &'static Table<Self> {
+        variables::table()
+    }
+
+    fn changed(&mut self) {
+        self.cached = None;
     }
 
     fn setup_experiment(&mut self, experiment: Experiment) -> ModelResult {
@@ -163,95 +209,6 @@ impl Model for IfsmController {
         self.y_design = self.y;
         self.z = Controller::initial_hybrid(&self.y, &self.desired(self.time), self.eh_from_state);
         self.controller = Some(c);
-        Ok(())
-    }
-
-    fn get_real(&mut self, r: u32) -> ModelResult<f64> {
-        Ok(match r {
-            _ if r < vr::REF => self.y[r as usize],
-            _ if r < vr::TAU => self.reference[(r - vr::REF) as usize],
-            _ if r < vr::DIAGNOSTICS => {
-                let c = self.command()?;
-                [c.tau0, c.tau_m[0], c.tau_m[1]][(r - vr::TAU) as usize]
-            }
-            _ if r < vr::HYBRID => {
-                let c = self.command()?;
-                let i = (r - vr::DIAGNOSTICS) as usize;
-                [c.qd, c.e, c.qh, c.s, c.force][i / 3][i % 3]
-            }
-            _ if r < vr::NOMINAL => self.z_now()[(r - vr::HYBRID) as usize],
-            _ if r < vr::GAIN => self.nominal[(r - vr::NOMINAL) as usize],
-            _ if r < vr::T_FIXED => self.gains[(r - vr::GAIN) as usize],
-            vr::T_FIXED => {
-                let g = gains_from_array(&self.gains, &self.exponents).fixed_time;
-                g.validate().map_err(|e| ModelError::error(e.to_string()))?;
-                g.t_fixed()
-            }
-            _ => {
-                return Err(ModelError::no_variable("Real", r));
-            }
-        })
-    }
-
-    fn set_real(&mut self, r: u32, value: f64) -> ModelResult {
-        self.cached = None;
-        match r {
-            _ if r < vr::REF => self.y[r as usize] = value,
-            _ if r < vr::TAU => self.reference[(r - vr::REF) as usize] = value,
-            _ if (vr::NOMINAL..vr::GAIN).contains(&r) => {
-                self.nominal[(r - vr::NOMINAL) as usize] = value
-            }
-            _ if (vr::GAIN..vr::T_FIXED).contains(&r) => {
-                self.gains[(r - vr::GAIN) as usize] = value
-            }
-            _ => {
-                return Err(ModelError::not_settable("Real", r));
-            }
-        }
-        Ok(())
-    }
-
-    fn get_integer(&mut self, r: u32) -> ModelResult<i32> {
-        match r {
-            vr::MODE => Ok(self.mode),
-            vr::TRAJECTORY => Ok(self.trajectory),
-            _ if (vr::EXPONENT..vr::EXPONENT + 8).contains(&r) => {
-                Ok(self.exponents[(r - vr::EXPONENT) as usize])
-            }
-            _ => Err(ModelError::no_variable("Integer", r)),
-        }
-    }
-
-    fn set_integer(&mut self, r: u32, value: i32) -> ModelResult {
-        self.cached = None;
-        match r {
-            vr::MODE => self.mode = value,
-            vr::TRAJECTORY => self.trajectory = value,
-            _ if (vr::EXPONENT..vr::EXPONENT + 8).contains(&r) => {
-                self.exponents[(r - vr::EXPONENT) as usize] = value
-            }
-            _ => {
-                return Err(ModelError::no_variable("Integer", r));
-            }
-        }
-        Ok(())
-    }
-
-    fn get_boolean(&mut self, r: u32) -> ModelResult<bool> {
-        match r {
-            vr::EH_FROM_STATE => Ok(self.eh_from_state),
-            _ => Err(ModelError::no_variable("Boolean", r)),
-        }
-    }
-
-    fn set_boolean(&mut self, r: u32, value: bool) -> ModelResult {
-        self.cached = None;
-        match r {
-            vr::EH_FROM_STATE => self.eh_from_state = value,
-            _ => {
-                return Err(ModelError::no_variable("Boolean", r));
-            }
-        }
         Ok(())
     }
 
@@ -277,47 +234,23 @@ impl Model for IfsmController {
         Ok(())
     }
 
-    fn serialize(&self, out: &mut Vec<u8>) {
-        let mut w = Writer::new(out);
-        w.f64s(self.y.as_slice());
-        w.f64s(&self.reference);
-        w.f64s(&self.nominal);
-        w.f64s(&self.gains);
-        self.exponents.iter().for_each(|v| w.i32(*v));
-        w.i32(self.mode);
-        w.i32(self.trajectory);
-        w.bool(self.eh_from_state);
+    fn save_internal(&self, w: &mut Writer) {
         w.f64(self.time);
         w.f64s(self.z.as_slice());
         w.bool(self.controller.is_some());
         w.f64s(self.y_design.as_slice());
     }
 
-    fn deserialize(bytes: &[u8]) -> ModelResult<Self> {
-        let mut r = Reader::new(bytes);
-        let mut c = Self::default();
-        r.f64s(c.y.as_mut_slice())?;
-        r.f64s(&mut c.reference)?;
-        r.f64s(&mut c.nominal)?;
-        r.f64s(&mut c.gains)?;
-        for v in c.exponents.iter_mut() {
-            *v = r.i32()?;
-        }
-        c.mode = r.i32()?;
-        c.trajectory = r.i32()?;
-        c.eh_from_state = r.bool()?;
-        c.time = r.f64()?;
-        let mut z = [0.0; 6];
-        r.f64s(&mut z)?;
+    fn load_internal(&mut self, r: &mut Reader) -> ModelResult {
+        self.time = r.f64()?;
+        r.f64s(self.z.as_mut_slice())?;
         let designed = r.bool()?;
-        r.f64s(c.y_design.as_mut_slice())?;
-        r.finish()?;
+        r.f64s(self.y_design.as_mut_slice())?;
         if designed {
             // The design is a deterministic function of the parameters and y_design.
-            c.controller = Some(c.design(&c.y_design)?);
+            self.controller = Some(self.design(&self.y_design)?);
         }
-        c.z = Hybrid::from(z);
-        Ok(c)
+        Ok(())
     }
 }
 
@@ -335,6 +268,16 @@ mod tests {
     #[test]
     fn t_fixed_at_the_paper_gains() {
         let mut c = IfsmController::default();
-        assert!((c.get_real(vr::T_FIXED).unwrap() - 3.2958).abs() < 5e-5);
+        let vr = IfsmController::info().vr("T_fixed").unwrap();
+        let t_fixed = IfsmController::table().get_real(&mut c, vr).unwrap();
+        assert!((t_fixed - 3.2958).abs() < 5e-5);
+    }
+
+    #[test]
+    fn trajectory_items_round_trip() {
+        for t in Trajectory::ALL {
+            assert_eq!(Trajectory::try_from(i32::from(t)), Ok(t));
+        }
+        assert_eq!(Trajectory::try_from(0), Err(0));
     }
 }

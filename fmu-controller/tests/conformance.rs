@@ -9,25 +9,24 @@
 mod common;
 
 use common::Spec;
-use fmu_controller::variables::{self, vr};
+use fmu_controller::variables;
 use std::sync::OnceLock;
 
 fn spec() -> &'static Spec {
     static SPEC: OnceLock<Spec> = OnceLock::new();
+    let vr = |name| variables::info().vr(name).expect("a controller variable");
     SPEC.get_or_init(|| Spec {
         package: "fmu-controller",
         lib: "fmu_controller",
         info: variables::info(),
-        // qm2_dot (no Integer or Boolean has this value reference)
-        input: vr::STATE + 19,
-        // tau0
-        output: vr::TAU,
+        // (no Integer or Boolean has its value reference)
+        input: vr("qm2_dot"),
+        output: vr("tau0"),
         // No input makes its step fail (q0 = 1e300 still steps): stepFailed unreachable.
         diverge: None,
         step: 1e-3,
-        // nominal_l0
-        fixed_parameter: Some(vr::NOMINAL),
-        calculated_parameter: Some(vr::T_FIXED),
+        fixed_parameter: Some(vr("nominal_l0")),
+        calculated_parameter: Some(vr("T_fixed")),
     })
 }
 

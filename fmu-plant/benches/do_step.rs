@@ -3,7 +3,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use fmi2_export::importer::Library;
-use fmu_plant::variables::{info, vr};
+use fmu_plant::variables::info;
 use std::path::PathBuf;
 
 /// `target/release/libfmu_plant.so`, next to the bench executable's `deps/`.
@@ -22,7 +22,7 @@ fn bench(c: &mut Criterion) {
         let mut slave = lib.instantiate("bench", &guid).expect("instance");
         // Free vibration of the paper's configuration with link 1 bent by 1 cm.
         slave
-            .initialize(None, &[(vr::POSITION + 4, 0.01)])
+            .initialize(None, &[(info().vr("delta11").expect("delta11"), 0.01)])
             .expect("initialised");
         let mut t = 0.0;
         c.bench_function(

@@ -11,12 +11,60 @@ pub mod variables;
 use flexrobot::dynamics::DynamicsError;
 use flexrobot::integrate::{ConfigError, IntegrateError, Integrator, Method, Tolerances};
 use flexrobot::params::{N_PARAMS, SPECS};
-use flexrobot::state::{COORDINATES, N_DOF, N_STATES, initial_state, joint_deflection};
+use flexrobot::state::{COORDINATES, N_DOF, N_STATES, initial_state};
 use flexrobot::{Inputs, Params, Robot, State};
 use fmi2_export::serial::{Reader, Writer};
+use fmi2_export::table::Table;
 use fmi2_export::{Experiment, Model, ModelError, ModelResult};
-use model_description::ModelInfo;
-use variables::{INTEGRATOR_DOPRI45, INTEGRATOR_RK4, vr};
+
+/// The `Integrator` enumeration: how `fmi2DoStep` integrates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(i32)]
+pub enum IntegratorKind {
+    /// Embedded Runge–Kutta 5(4), error-controlled (`rtol`, `atol`).
+    DormandPrince45 = 1,
+    /// Classical fixed-step RK4 with step `rk4_step` (the paper's method, Sec. 5).
+    Rk4 = 2,
+}
+
+impl IntegratorKind {
+    /// The items, in the order of their values.
+    pub const ALL: [Self; 2] = [Self::DormandPrince45, Self::Rk4];
+
+    /// The item's name in `modelDescription.xml`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::DormandPrince45 => "DormandPrince45",
+            Self::Rk4 => "RK4",
+        }
+    }
+
+    /// The item's description.
+    pub fn description(self) -> &'static str {
+        match self {
+            Self::DormandPrince45 => "embedded Runge-Kutta 5(4), error-controlled (rtol, atol)",
+            Self::Rk4 => {
+                "classical fixed-step Runge-Kutta 4 with step rk4_step (the paper's method)"
+            }
+        }
+    }
+}
+
+impl From<IntegratorKind> for i32 {
+    fn from(m: IntegratorKind) -> i32 {
+        m as i32
+    }
+}
+
+impl TryFrom<i32> for IntegratorKind {
+    type Error = i32;
+    fn try_from(value: i32) -> Result<Self, i32> {
+        Self::ALL
+            .into_iter()
+            .find(|&m| m as i32 == value)
+            .ok_or(value)
+    }
+}
 
 /// One instance of the plant.
 #[derive(Clone, Debug)]
@@ -27,7 +75,7 @@ pub struct Plant {
     y: State,
     /// tau0, tau_m1, tau_m2, d0, d1, d2.
     inputs: [f64; 6],
-    integrator: i32,
+    integrator: IntegratorKind,
     rtol: f64,
     atol: f64,
     rk4_step: f64,
@@ -50,7 +98,7 @@ impl Default for Plant {
             params: SPECS.map(|s| s.default),
             y: initial_state(),
             inputs: [0.0; 6],
-            integrator: INTEGRATOR_DOPRI45,
+            integrator: IntegratorKind::DormandPrince45,
             rtol: variables::DEFAULT_RTOL,
             atol: variables::DEFAULT_ATOL,
             rk4_step: variables::DEFAULT_RK4_STEP,
@@ -111,8 +159,8 @@ impl Plant {
             ModelError::error(format!("invalid {name}: {e}"))
         })?;
         let method = match self.integrator {
-            INTEGRATOR_RK4 => Method::Rk4 { h: self.rk4_step },
-            _ => Method::DormandPrince45,
+            IntegratorKind::Rk4 => Method::Rk4 { h: self.rk4_step },
+            IntegratorKind::DormandPrince45 => Method::DormandPrince45,
         };
         Integrator::new(method, tolerances)
             .map_err(|e| ModelError::error(format!("invalid rk4_step = {}: {e}", self.rk4_step)))
@@ -126,8 +174,8 @@ impl Plant {
 }
 
 impl Model for Plant {
-    fn info() -> &'static ModelInfo {
-        variables::info()
+    fn table() -> &'static Table<Self> {
+        variables::table()
     }
 
     fn setup_experiment(&mut self, experiment: Experiment) -> ModelResult {
@@ -143,66 +191,6 @@ impl Model for Plant {
             .map_err(|e| ModelError::error(format!("invalid initial state: {e}")))?;
         self.running = Some(Running { robot, stepper });
         Ok(())
-    }
-
-    fn get_real(&mut self, r: u32) -> ModelResult<f64> {
-        let (sigma, sigma_dot) = joint_deflection(&self.y);
-        Ok(match r {
-            _ if r < vr::ACCELERATION => self.y[r as usize],
-            _ if r < vr::SIGMA => {
-                self.derivative()?[(N_DOF as u32 + r - vr::ACCELERATION) as usize]
-            }
-            _ if r < vr::SIGMA_DOT => sigma[(r - vr::SIGMA) as usize],
-            _ if r < vr::ENERGY => sigma_dot[(r - vr::SIGMA_DOT) as usize],
-            vr::ENERGY => self.robot()?.energy(&self.y),
-            _ if (vr::INPUT..vr::PARAM).contains(&r) => self.inputs[(r - vr::INPUT) as usize],
-            _ if (vr::PARAM..vr::RTOL).contains(&r) => self.params[(r - vr::PARAM) as usize],
-            vr::RTOL => self.rtol,
-            vr::ATOL => self.atol,
-            vr::RK4_STEP => self.rk4_step,
-            _ => {
-                return Err(ModelError::no_variable("Real", r));
-            }
-        })
-    }
-
-    fn set_real(&mut self, r: u32, value: f64) -> ModelResult {
-        match r {
-            _ if r < vr::ACCELERATION => self.y[r as usize] = value,
-            _ if (vr::INPUT..vr::PARAM).contains(&r) => {
-                self.inputs[(r - vr::INPUT) as usize] = value
-            }
-            _ if (vr::PARAM..vr::RTOL).contains(&r) => {
-                self.params[(r - vr::PARAM) as usize] = value
-            }
-            vr::RTOL => self.rtol = value,
-            vr::ATOL => self.atol = value,
-            vr::RK4_STEP => self.rk4_step = value,
-            _ => {
-                return Err(ModelError::not_settable("Real", r));
-            }
-        }
-        Ok(())
-    }
-
-    fn get_integer(&mut self, r: u32) -> ModelResult<i32> {
-        match r {
-            vr::INTEGRATOR => Ok(self.integrator),
-            _ => Err(ModelError::no_variable("Integer", r)),
-        }
-    }
-
-    fn set_integer(&mut self, r: u32, value: i32) -> ModelResult {
-        match (r, value) {
-            (vr::INTEGRATOR, INTEGRATOR_DOPRI45 | INTEGRATOR_RK4) => {
-                self.integrator = value;
-                Ok(())
-            }
-            (vr::INTEGRATOR, _) => Err(ModelError::error(format!(
-                "integrator = {value} is not an item of Integrator ({INTEGRATOR_DOPRI45} = DormandPrince45, {INTEGRATOR_RK4} = RK4)"
-            ))),
-            _ => Err(ModelError::no_variable("Integer", r)),
-        }
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> ModelResult {
@@ -263,17 +251,7 @@ impl Model for Plant {
         Ok(())
     }
 
-    fn serialize(&self, out: &mut Vec<u8>) {
-        let mut w = Writer::new(out);
-        self.params
-            .iter()
-            .chain(self.y.iter())
-            .chain(&self.inputs)
-            .for_each(|v| w.f64(*v));
-        w.u32(self.integrator as u32);
-        [self.rtol, self.atol, self.rk4_step]
-            .iter()
-            .for_each(|v| w.f64(*v));
+    fn save_internal(&self, w: &mut Writer) {
         w.bool(self.experiment_tolerance.is_some());
         w.f64(self.experiment_tolerance.unwrap_or(0.0));
         w.bool(self.running.is_some());
@@ -282,37 +260,23 @@ impl Model for Plant {
         w.f64(carried.unwrap_or(0.0));
     }
 
-    fn deserialize(bytes: &[u8]) -> ModelResult<Self> {
-        let mut r = Reader::new(bytes);
-        let mut p = Plant::default();
-        for v in p
-            .params
-            .iter_mut()
-            .chain(p.y.iter_mut())
-            .chain(p.inputs.iter_mut())
-        {
-            *v = r.f64()?;
-        }
-        p.integrator = r.u32()? as i32;
-        p.rtol = r.f64()?;
-        p.atol = r.f64()?;
-        p.rk4_step = r.f64()?;
+    fn load_internal(&mut self, r: &mut Reader) -> ModelResult {
         let has_tolerance = r.bool()?;
         let tolerance = r.f64()?;
-        p.experiment_tolerance = has_tolerance.then_some(tolerance);
+        self.experiment_tolerance = has_tolerance.then_some(tolerance);
         let running = r.bool()?;
         let has_carried = r.bool()?;
         let carried = r.f64()?;
-        r.finish()?;
         if running {
-            p.exit_initialization()?;
-            if let Some(r) = p.running.as_mut() {
-                r.stepper
+            self.exit_initialization()?;
+            if let Some(running) = self.running.as_mut() {
+                running
+                    .stepper
                     .set_carried_step(has_carried.then_some(carried))
                     .map_err(|e| ModelError::error(format!("serialized FMU state: {e}")))?;
             }
         }
-        Ok(p)
+        Ok(())
     }
 }
 
@@ -321,6 +285,14 @@ fmi2_export::export_fmu!(Plant);
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn vr(name: &str) -> u32 {
+        Plant::info().vr(name).unwrap()
+    }
+
+    fn set(p: &mut Plant, name: &str, value: f64) {
+        Plant::table().set_real(p, vr(name), value).unwrap();
+    }
 
     #[test]
     fn the_variable_table_is_valid_fmi() {
@@ -332,9 +304,9 @@ mod tests {
     #[test]
     fn serialised_state_round_trips_and_truncation_is_rejected() {
         let mut p = Plant::default();
-        p.set_real(vr::PARAM + 3, 400.0).unwrap();
+        set(&mut p, "k_b", 400.0);
         p.exit_initialization().unwrap();
-        p.set_real(vr::INPUT, 1.5).unwrap();
+        set(&mut p, "tau0", 1.5);
         p.do_step(0.0, 0.01).unwrap();
         let mut bytes = Vec::new();
         p.serialize(&mut bytes);
@@ -348,8 +320,16 @@ mod tests {
     #[test]
     fn reading_energy_before_initialisation_reports_a_bad_parameter() {
         let mut p = Plant::default();
-        p.set_real(vr::PARAM + 1, -40.0).unwrap();
-        let err = p.get_real(vr::ENERGY).unwrap_err();
+        set(&mut p, "m0", -40.0);
+        let err = Plant::table().get_real(&mut p, vr("energy")).unwrap_err();
         assert!(err.message.contains("m0"), "{}", err.message);
+    }
+
+    #[test]
+    fn integrator_items_round_trip() {
+        for m in IntegratorKind::ALL {
+            assert_eq!(IntegratorKind::try_from(i32::from(m)), Ok(m));
+        }
+        assert_eq!(IntegratorKind::try_from(3), Err(3));
     }
 }

@@ -9,24 +9,22 @@
 mod common;
 
 use common::Spec;
-use fmu_plant::variables::{self, vr};
+use fmu_plant::variables;
 use std::sync::OnceLock;
 
 fn spec() -> &'static Spec {
     static SPEC: OnceLock<Spec> = OnceLock::new();
+    let vr = |name| variables::info().vr(name).expect("a plant variable");
     SPEC.get_or_init(|| Spec {
         package: "fmu-plant",
         lib: "fmu_plant",
         info: variables::info(),
-        // tau0
-        input: vr::INPUT,
-        // q0 (output, initial="exact")
-        output: vr::POSITION + 1,
-        // tau_m2 = 1e7 N.m
-        diverge: Some((vr::INPUT + 2, 1e7)),
+        input: vr("tau0"),
+        // an output with initial="exact"
+        output: vr("q0"),
+        diverge: Some((vr("tau_m2"), 1e7)),
         step: 1e-3,
-        // l0
-        fixed_parameter: Some(vr::PARAM),
+        fixed_parameter: Some(vr("l0")),
         calculated_parameter: None,
     })
 }

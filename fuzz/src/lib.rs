@@ -58,9 +58,22 @@ impl<'a> Arbitrary<'a> for Ops {
             logging_on: false,
         };
         let me = || match cs() {
-            Op::Instantiate { name, guid, resource, .. } => Op::Instantiate {
-                name, fmu_type: FmuType::Me, guid, resource, no_logger: false, alloc: false,
-                env: false, no_callbacks: false, visible: false, logging_on: false,
+            Op::Instantiate {
+                name,
+                guid,
+                resource,
+                ..
+            } => Op::Instantiate {
+                name,
+                fmu_type: FmuType::Me,
+                guid,
+                resource,
+                no_logger: false,
+                alloc: false,
+                env: false,
+                no_callbacks: false,
+                visible: false,
+                logging_on: false,
             },
             _ => unreachable!(),
         };
@@ -70,7 +83,17 @@ impl<'a> Arbitrary<'a> for Ops {
             3 | 4 => vec![cs(), Op::Boot(0, None)],
             5 => vec![me(), Op::Boot(0, None)],
             6 => vec![cs(), Op::Boot(0, None), me(), Op::Boot(1, None)],
-            _ => vec![cs(), Op::Boot(0, None), Op::DoStep { i: 0, at_current: true, t: Real::Zero, h: StepSize::Ms(9), steps: 1 }],
+            _ => vec![
+                cs(),
+                Op::Boot(0, None),
+                Op::DoStep {
+                    i: 0,
+                    at_current: true,
+                    t: Real::Zero,
+                    h: StepSize::Ms(9),
+                    steps: 1,
+                },
+            ],
         };
         while ops.len() < MAX_OPS && !u.is_empty() {
             ops.push(Op::arbitrary(u)?);
@@ -252,33 +275,117 @@ pub enum Op {
         cats: Vec<Str>,
         null_array: bool,
     },
-    SetReal { i: u8, vars: Vec<(Vr, Real)> },
-    GetReal { i: u8, vrs: Vec<Vr>, null_values: bool },
-    SetInteger { i: u8, vars: Vec<(Vr, i32)> },
-    GetInteger { i: u8, vrs: Vec<Vr> },
-    SetBoolean { i: u8, vars: Vec<(Vr, i32)> },
-    GetBoolean { i: u8, vrs: Vec<Vr> },
-    SetString { i: u8, vars: Vec<(Vr, Str)> },
-    GetString { i: u8, vrs: Vec<Vr> },
-    DoStep { i: u8, at_current: bool, t: Real, h: StepSize, steps: u8 },
+    SetReal {
+        i: u8,
+        vars: Vec<(Vr, Real)>,
+    },
+    GetReal {
+        i: u8,
+        vrs: Vec<Vr>,
+        null_values: bool,
+    },
+    SetInteger {
+        i: u8,
+        vars: Vec<(Vr, i32)>,
+    },
+    GetInteger {
+        i: u8,
+        vrs: Vec<Vr>,
+    },
+    SetBoolean {
+        i: u8,
+        vars: Vec<(Vr, i32)>,
+    },
+    GetBoolean {
+        i: u8,
+        vrs: Vec<Vr>,
+    },
+    SetString {
+        i: u8,
+        vars: Vec<(Vr, Str)>,
+    },
+    GetString {
+        i: u8,
+        vrs: Vec<Vr>,
+    },
+    DoStep {
+        i: u8,
+        at_current: bool,
+        t: Real,
+        h: StepSize,
+        steps: u8,
+    },
     CancelStep(u8),
-    Status { i: u8, which: u8, kind: u32, null: bool },
-    GetState { i: u8, reuse: Option<u8>, null_ptr: bool },
-    SetState { i: u8, slot: u8 },
-    FreeState { i: u8, slot: Option<u8> },
-    StateSize { i: u8, slot: u8 },
-    Serialize { i: u8, slot: u8, size_delta: i8 },
-    Deserialize { i: u8, blob: Blob, reuse: Option<u8> },
-    SetTime { i: u8, t: Real },
-    SetContinuousStates { i: u8, x: Vec<Real>, n: Option<u8>, null: bool },
+    Status {
+        i: u8,
+        which: u8,
+        kind: u32,
+        null: bool,
+    },
+    GetState {
+        i: u8,
+        reuse: Option<u8>,
+        null_ptr: bool,
+    },
+    SetState {
+        i: u8,
+        slot: u8,
+    },
+    FreeState {
+        i: u8,
+        slot: Option<u8>,
+    },
+    StateSize {
+        i: u8,
+        slot: u8,
+    },
+    Serialize {
+        i: u8,
+        slot: u8,
+        size_delta: i8,
+    },
+    Deserialize {
+        i: u8,
+        blob: Blob,
+        reuse: Option<u8>,
+    },
+    SetTime {
+        i: u8,
+        t: Real,
+    },
+    SetContinuousStates {
+        i: u8,
+        x: Vec<Real>,
+        n: Option<u8>,
+        null: bool,
+    },
     /// getDerivatives / getEventIndicators / getContinuousStates / getNominals.
-    GetMeArray { i: u8, which: u8, n: Option<u8>, null: bool },
+    GetMeArray {
+        i: u8,
+        which: u8,
+        n: Option<u8>,
+        null: bool,
+    },
     EnterEventMode(u8),
-    NewDiscreteStates { i: u8, null: bool },
+    NewDiscreteStates {
+        i: u8,
+        null: bool,
+    },
     EnterContinuousTimeMode(u8),
-    CompletedIntegratorStep { i: u8, null: bool },
-    DirectionalDerivative { i: u8, unknown: Vec<Vr>, known: Vec<(Vr, Real)> },
-    InputDerivatives { i: u8, vars: Vec<(Vr, i32, Real)>, get: bool },
+    CompletedIntegratorStep {
+        i: u8,
+        null: bool,
+    },
+    DirectionalDerivative {
+        i: u8,
+        unknown: Vec<Vr>,
+        known: Vec<(Vr, Real)>,
+    },
+    InputDerivatives {
+        i: u8,
+        vars: Vec<(Vr, i32, Real)>,
+        get: bool,
+    },
     Platform,
 }
 
@@ -353,7 +460,11 @@ pub fn run<M: Model>(ops: Ops) {
         info,
         guid: CString::new(model_description::guid(info)).unwrap(),
         // A well-formed GUID of a model with the same variables under another name.
-        other_guid: CString::new(model_description::guid(&ModelInfo { model_identifier: "Other", ..info.clone() })).unwrap(),
+        other_guid: CString::new(model_description::guid(&ModelInfo {
+            model_identifier: "Other",
+            ..info.clone()
+        }))
+        .unwrap(),
         insts: Vec::new(),
         states: Vec::new(),
         blobs: Vec::new(),
@@ -431,7 +542,18 @@ impl<M: Model> Harness<M> {
         let string = |_: &Kind| false;
         unsafe {
             match op {
-                Instantiate { name, fmu_type, guid, resource, no_logger, alloc, env, no_callbacks, visible, logging_on } => {
+                Instantiate {
+                    name,
+                    fmu_type,
+                    guid,
+                    resource,
+                    no_logger,
+                    alloc,
+                    env,
+                    no_callbacks,
+                    visible,
+                    logging_on,
+                } => {
                     if self.insts.len() >= MAX_INSTANCES {
                         return;
                     }
@@ -457,13 +579,27 @@ impl<M: Model> Harness<M> {
                         FmuType::Raw(k) => k,
                     };
                     let callbacks = fmi2CallbackFunctions {
-                        logger: if no_logger { None } else { Some(logger::callback_logger_handler) },
-                        allocateMemory: alloc.then_some(alloc_cb as unsafe extern "C" fn(usize, usize) -> *mut c_void),
+                        logger: if no_logger {
+                            None
+                        } else {
+                            Some(logger::callback_logger_handler)
+                        },
+                        allocateMemory: alloc.then_some(
+                            alloc_cb as unsafe extern "C" fn(usize, usize) -> *mut c_void,
+                        ),
                         freeMemory: alloc.then_some(free_cb as unsafe extern "C" fn(*mut c_void)),
                         stepFinished: None,
-                        componentEnvironment: if env { (&raw const ENV) as *mut c_void } else { ptr::null_mut() },
+                        componentEnvironment: if env {
+                            (&raw const ENV) as *mut c_void
+                        } else {
+                            ptr::null_mut()
+                        },
                     };
-                    let cb: *const fmi2CallbackFunctions = if no_callbacks { ptr::null() } else { &callbacks };
+                    let cb: *const fmi2CallbackFunctions = if no_callbacks {
+                        ptr::null()
+                    } else {
+                        &callbacks
+                    };
                     let c = abi::instantiate::<M>(
                         ptr_of(&name),
                         fmu_type,
@@ -479,7 +615,9 @@ impl<M: Model> Harness<M> {
                     }
                 }
                 Free(i) => {
-                    if let Some(k) = (!self.insts.is_empty() && i != 255).then(|| i as usize % self.insts.len()) {
+                    if let Some(k) =
+                        (!self.insts.is_empty() && i != 255).then(|| i as usize % self.insts.len())
+                    {
                         let inst = self.insts.remove(k);
                         abi::free_instance::<M>(inst.c);
                     } else {
@@ -489,19 +627,42 @@ impl<M: Model> Harness<M> {
                 Boot(i, start) => {
                     let c = self.c(i);
                     let t0 = start.map_or(0.0, |r| r.value(0.0));
-                    let s = self.check("fmi2SetupExperiment", abi::setup_experiment::<M>(c, 0, 0.0, t0, 0, 0.0));
+                    let s = self.check(
+                        "fmi2SetupExperiment",
+                        abi::setup_experiment::<M>(c, 0, 0.0, t0, 0, 0.0),
+                    );
                     if s == OK {
                         if let Some(inst) = self.inst(i) {
                             inst.time = t0;
                         }
                     }
-                    self.check("fmi2EnterInitializationMode", abi::enter_initialization_mode::<M>(c));
-                    self.check("fmi2ExitInitializationMode", abi::exit_initialization_mode::<M>(c));
+                    self.check(
+                        "fmi2EnterInitializationMode",
+                        abi::enter_initialization_mode::<M>(c),
+                    );
+                    self.check(
+                        "fmi2ExitInitializationMode",
+                        abi::exit_initialization_mode::<M>(c),
+                    );
                 }
-                SetupExperiment { i, tol_defined, tol, start, stop_defined, stop } => {
+                SetupExperiment {
+                    i,
+                    tol_defined,
+                    tol,
+                    start,
+                    stop_defined,
+                    stop,
+                } => {
                     let c = self.c(i);
                     let t0 = start.value(0.0);
-                    let s = abi::setup_experiment::<M>(c, tol_defined as i32, tol.value(1e-6), t0, stop_defined as i32, stop.value(10.0));
+                    let s = abi::setup_experiment::<M>(
+                        c,
+                        tol_defined as i32,
+                        tol.value(1e-6),
+                        t0,
+                        stop_defined as i32,
+                        stop.value(10.0),
+                    );
                     if self.check("fmi2SetupExperiment", s) == OK {
                         if let Some(inst) = self.inst(i) {
                             inst.time = t0;
@@ -509,10 +670,16 @@ impl<M: Model> Harness<M> {
                     }
                 }
                 EnterInit(i) => {
-                    self.check("fmi2EnterInitializationMode", abi::enter_initialization_mode::<M>(self.c(i)));
+                    self.check(
+                        "fmi2EnterInitializationMode",
+                        abi::enter_initialization_mode::<M>(self.c(i)),
+                    );
                 }
                 ExitInit(i) => {
-                    self.check("fmi2ExitInitializationMode", abi::exit_initialization_mode::<M>(self.c(i)));
+                    self.check(
+                        "fmi2ExitInitializationMode",
+                        abi::exit_initialization_mode::<M>(self.c(i)),
+                    );
                 }
                 Terminate(i) => {
                     self.check("fmi2Terminate", abi::terminate::<M>(self.c(i)));
@@ -524,14 +691,36 @@ impl<M: Model> Harness<M> {
                         }
                     }
                 }
-                SetDebugLogging { i, on, cats, null_array } => {
+                SetDebugLogging {
+                    i,
+                    on,
+                    cats,
+                    null_array,
+                } => {
                     let cats: Vec<Str> = cats.into_iter().take(MAX_LEN).collect();
-                    let names = ["logEvents", "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logAll"];
-                    let owned: Vec<Option<CString>> =
-                        cats.iter().enumerate().map(|(k, s)| s.make(names[k % names.len()])).collect();
+                    let names = [
+                        "logEvents",
+                        "logStatusWarning",
+                        "logStatusDiscard",
+                        "logStatusError",
+                        "logStatusFatal",
+                        "logAll",
+                    ];
+                    let owned: Vec<Option<CString>> = cats
+                        .iter()
+                        .enumerate()
+                        .map(|(k, s)| s.make(names[k % names.len()]))
+                        .collect();
                     let ptrs: Vec<fmi2String> = owned.iter().map(ptr_of).collect();
-                    let p = if null_array { ptr::null() } else { ptrs.as_ptr() };
-                    self.check("fmi2SetDebugLogging", abi::set_debug_logging::<M>(self.c(i), on as i32, ptrs.len(), p));
+                    let p = if null_array {
+                        ptr::null()
+                    } else {
+                        ptrs.as_ptr()
+                    };
+                    self.check(
+                        "fmi2SetDebugLogging",
+                        abi::set_debug_logging::<M>(self.c(i), on as i32, ptrs.len(), p),
+                    );
                 }
                 SetReal { i, vars } => {
                     let (vrs, vals): (Vec<u32>, Vec<f64>) = vars
@@ -542,50 +731,118 @@ impl<M: Model> Harness<M> {
                             (vr, r.value(start))
                         })
                         .unzip();
-                    self.check("fmi2SetReal", abi::set_real::<M>(self.c(i), vrs.as_ptr(), vrs.len(), vals.as_ptr()));
+                    self.check(
+                        "fmi2SetReal",
+                        abi::set_real::<M>(self.c(i), vrs.as_ptr(), vrs.len(), vals.as_ptr()),
+                    );
                 }
-                GetReal { i, vrs, null_values } => {
-                    let vrs: Vec<u32> = vrs.iter().take(MAX_LEN).map(|&v| self.vr(v, real).0).collect();
+                GetReal {
+                    i,
+                    vrs,
+                    null_values,
+                } => {
+                    let vrs: Vec<u32> = vrs
+                        .iter()
+                        .take(MAX_LEN)
+                        .map(|&v| self.vr(v, real).0)
+                        .collect();
                     let mut vals = vec![0.0f64; vrs.len()];
-                    let p = if null_values { ptr::null_mut() } else { vals.as_mut_ptr() };
-                    let s = self.check("fmi2GetReal", abi::get_real::<M>(self.c(i), vrs.as_ptr(), vrs.len(), p));
+                    let p = if null_values {
+                        ptr::null_mut()
+                    } else {
+                        vals.as_mut_ptr()
+                    };
+                    let s = self.check(
+                        "fmi2GetReal",
+                        abi::get_real::<M>(self.c(i), vrs.as_ptr(), vrs.len(), p),
+                    );
                     if s == OK || s == WARNING {
                         for (vr, v) in vrs.iter().zip(&vals) {
-                            assert!(v.is_finite(), "fmi2GetReal returned status {s} and the non-finite value {v} for vr {vr}");
+                            assert!(
+                                v.is_finite(),
+                                "fmi2GetReal returned status {s} and the non-finite value {v} for vr {vr}"
+                            );
                         }
                     }
                 }
                 SetInteger { i, vars } => {
-                    let (vrs, vals): (Vec<u32>, Vec<i32>) =
-                        vars.iter().take(MAX_LEN).map(|&(v, x)| (self.vr(v, int).0, x % 8)).unzip();
-                    self.check("fmi2SetInteger", abi::set_integer::<M>(self.c(i), vrs.as_ptr(), vrs.len(), vals.as_ptr()));
+                    let (vrs, vals): (Vec<u32>, Vec<i32>) = vars
+                        .iter()
+                        .take(MAX_LEN)
+                        .map(|&(v, x)| (self.vr(v, int).0, x % 8))
+                        .unzip();
+                    self.check(
+                        "fmi2SetInteger",
+                        abi::set_integer::<M>(self.c(i), vrs.as_ptr(), vrs.len(), vals.as_ptr()),
+                    );
                 }
                 GetInteger { i, vrs } => {
-                    let vrs: Vec<u32> = vrs.iter().take(MAX_LEN).map(|&v| self.vr(v, int).0).collect();
+                    let vrs: Vec<u32> = vrs
+                        .iter()
+                        .take(MAX_LEN)
+                        .map(|&v| self.vr(v, int).0)
+                        .collect();
                     let mut vals = vec![0i32; vrs.len()];
-                    self.check("fmi2GetInteger", abi::get_integer::<M>(self.c(i), vrs.as_ptr(), vrs.len(), vals.as_mut_ptr()));
+                    self.check(
+                        "fmi2GetInteger",
+                        abi::get_integer::<M>(
+                            self.c(i),
+                            vrs.as_ptr(),
+                            vrs.len(),
+                            vals.as_mut_ptr(),
+                        ),
+                    );
                 }
                 SetBoolean { i, vars } => {
-                    let (vrs, vals): (Vec<u32>, Vec<i32>) =
-                        vars.iter().take(MAX_LEN).map(|&(v, x)| (self.vr(v, boolean).0, x)).unzip();
-                    self.check("fmi2SetBoolean", abi::set_boolean::<M>(self.c(i), vrs.as_ptr(), vrs.len(), vals.as_ptr()));
+                    let (vrs, vals): (Vec<u32>, Vec<i32>) = vars
+                        .iter()
+                        .take(MAX_LEN)
+                        .map(|&(v, x)| (self.vr(v, boolean).0, x))
+                        .unzip();
+                    self.check(
+                        "fmi2SetBoolean",
+                        abi::set_boolean::<M>(self.c(i), vrs.as_ptr(), vrs.len(), vals.as_ptr()),
+                    );
                 }
                 GetBoolean { i, vrs } => {
-                    let vrs: Vec<u32> = vrs.iter().take(MAX_LEN).map(|&v| self.vr(v, boolean).0).collect();
+                    let vrs: Vec<u32> = vrs
+                        .iter()
+                        .take(MAX_LEN)
+                        .map(|&v| self.vr(v, boolean).0)
+                        .collect();
                     let mut vals = vec![0i32; vrs.len()];
-                    self.check("fmi2GetBoolean", abi::get_boolean::<M>(self.c(i), vrs.as_ptr(), vrs.len(), vals.as_mut_ptr()));
+                    self.check(
+                        "fmi2GetBoolean",
+                        abi::get_boolean::<M>(
+                            self.c(i),
+                            vrs.as_ptr(),
+                            vrs.len(),
+                            vals.as_mut_ptr(),
+                        ),
+                    );
                 }
                 SetString { i, vars } => {
                     let vars: Vec<_> = vars.into_iter().take(MAX_LEN).collect();
                     let vrs: Vec<u32> = vars.iter().map(|(v, _)| self.vr(*v, string).0).collect();
-                    let owned: Vec<Option<CString>> = vars.iter().map(|(_, s)| s.make("text")).collect();
+                    let owned: Vec<Option<CString>> =
+                        vars.iter().map(|(_, s)| s.make("text")).collect();
                     let ptrs: Vec<fmi2String> = owned.iter().map(ptr_of).collect();
-                    self.check("fmi2SetString", abi::set_string::<M>(self.c(i), vrs.as_ptr(), vrs.len(), ptrs.as_ptr()));
+                    self.check(
+                        "fmi2SetString",
+                        abi::set_string::<M>(self.c(i), vrs.as_ptr(), vrs.len(), ptrs.as_ptr()),
+                    );
                 }
                 GetString { i, vrs } => {
-                    let vrs: Vec<u32> = vrs.iter().take(MAX_LEN).map(|&v| self.vr(v, string).0).collect();
+                    let vrs: Vec<u32> = vrs
+                        .iter()
+                        .take(MAX_LEN)
+                        .map(|&v| self.vr(v, string).0)
+                        .collect();
                     let mut vals = vec![ptr::null::<c_char>(); vrs.len()];
-                    let s = self.check("fmi2GetString", abi::get_string::<M>(self.c(i), vrs.as_ptr(), vrs.len(), vals.as_mut_ptr()));
+                    let s = self.check(
+                        "fmi2GetString",
+                        abi::get_string::<M>(self.c(i), vrs.as_ptr(), vrs.len(), vals.as_mut_ptr()),
+                    );
                     if s == OK || s == WARNING {
                         for &p in &vals {
                             assert!(!p.is_null(), "fmi2GetString returned OK and a NULL string");
@@ -593,7 +850,13 @@ impl<M: Model> Harness<M> {
                         }
                     }
                 }
-                DoStep { i, at_current, t, h, steps } => {
+                DoStep {
+                    i,
+                    at_current,
+                    t,
+                    h,
+                    steps,
+                } => {
                     let c = self.c(i);
                     for _ in 0..=(steps % 4) {
                         let now = self.inst(i).map_or(0.0, |x| x.time);
@@ -611,7 +874,12 @@ impl<M: Model> Harness<M> {
                 CancelStep(i) => {
                     self.check("fmi2CancelStep", abi::cancel_step::<M>(self.c(i)));
                 }
-                Status { i, which, kind, null } => {
+                Status {
+                    i,
+                    which,
+                    kind,
+                    null,
+                } => {
                     let c = self.c(i);
                     let kind = kind % 6;
                     match which % 5 {
@@ -623,7 +891,8 @@ impl<M: Model> Harness<M> {
                         1 => {
                             let mut v = 0.0;
                             let p = if null { ptr::null_mut() } else { &mut v };
-                            let s = self.check("fmi2GetRealStatus", abi::get_real_status::<M>(c, kind, p));
+                            let s = self
+                                .check("fmi2GetRealStatus", abi::get_real_status::<M>(c, kind, p));
                             if (s == OK || s == WARNING) && !null {
                                 assert!(v.is_finite(), "fmi2GetRealStatus returned {v}");
                                 if let Some(inst) = self.inst(i) {
@@ -634,17 +903,26 @@ impl<M: Model> Harness<M> {
                         2 => {
                             let mut v = 0;
                             let p = if null { ptr::null_mut() } else { &mut v };
-                            self.check("fmi2GetIntegerStatus", abi::get_integer_status::<M>(c, kind, p));
+                            self.check(
+                                "fmi2GetIntegerStatus",
+                                abi::get_integer_status::<M>(c, kind, p),
+                            );
                         }
                         3 => {
                             let mut v = 0;
                             let p = if null { ptr::null_mut() } else { &mut v };
-                            self.check("fmi2GetBooleanStatus", abi::get_boolean_status::<M>(c, kind, p));
+                            self.check(
+                                "fmi2GetBooleanStatus",
+                                abi::get_boolean_status::<M>(c, kind, p),
+                            );
                         }
                         _ => {
                             let mut v: fmi2String = ptr::null();
                             let p = if null { ptr::null_mut() } else { &mut v };
-                            let s = self.check("fmi2GetStringStatus", abi::get_string_status::<M>(c, kind, p));
+                            let s = self.check(
+                                "fmi2GetStringStatus",
+                                abi::get_string_status::<M>(c, kind, p),
+                            );
                             if (s == OK || s == WARNING) && !v.is_null() {
                                 std::hint::black_box(CStr::from_ptr(v).to_bytes().len());
                             }
@@ -654,7 +932,10 @@ impl<M: Model> Harness<M> {
                 GetState { i, reuse, null_ptr } => {
                     let c = self.c(i);
                     if null_ptr {
-                        self.check("fmi2GetFMUstate", abi::get_fmu_state::<M>(c, ptr::null_mut()));
+                        self.check(
+                            "fmi2GetFMUstate",
+                            abi::get_fmu_state::<M>(c, ptr::null_mut()),
+                        );
                         return;
                     }
                     match reuse.and_then(|s| self.slot(s)) {
@@ -679,7 +960,12 @@ impl<M: Model> Harness<M> {
                     self.check("fmi2SetFMUstate", abi::set_fmu_state::<M>(self.c(i), st));
                     // The time is the state's now; ask for it.
                     let mut t = 0.0;
-                    if abi::get_real_status::<M>(self.c(i), fmi2StatusKind_fmi2LastSuccessfulTime, &mut t) == OK {
+                    if abi::get_real_status::<M>(
+                        self.c(i),
+                        fmi2StatusKind_fmi2LastSuccessfulTime,
+                        &mut t,
+                    ) == OK
+                    {
                         if let Some(inst) = self.inst(i) {
                             inst.time = t;
                         }
@@ -703,19 +989,33 @@ impl<M: Model> Harness<M> {
                 StateSize { i, slot } => {
                     let st = self.slot(slot).map_or(ptr::null_mut(), |k| self.states[k]);
                     let mut n = 0usize;
-                    self.check("fmi2SerializedFMUstateSize", abi::serialized_fmu_state_size::<M>(self.c(i), st, &mut n));
+                    self.check(
+                        "fmi2SerializedFMUstateSize",
+                        abi::serialized_fmu_state_size::<M>(self.c(i), st, &mut n),
+                    );
                 }
-                Serialize { i, slot, size_delta } => {
+                Serialize {
+                    i,
+                    slot,
+                    size_delta,
+                } => {
                     let c = self.c(i);
                     let Some(k) = self.slot(slot) else { return };
                     let st = self.states[k];
                     let mut n = 0usize;
-                    if self.check("fmi2SerializedFMUstateSize", abi::serialized_fmu_state_size::<M>(c, st, &mut n)) != OK {
+                    if self.check(
+                        "fmi2SerializedFMUstateSize",
+                        abi::serialized_fmu_state_size::<M>(c, st, &mut n),
+                    ) != OK
+                    {
                         return;
                     }
                     let size = (n as i64 + size_delta as i64 / 32).max(0) as usize;
                     let mut buf = vec![0u8; size];
-                    let s = self.check("fmi2SerializeFMUstate", abi::serialize_fmu_state::<M>(c, st, buf.as_mut_ptr().cast(), size));
+                    let s = self.check(
+                        "fmi2SerializeFMUstate",
+                        abi::serialize_fmu_state::<M>(c, st, buf.as_mut_ptr().cast(), size),
+                    );
                     if s == OK && size == n {
                         if self.blobs.len() >= MAX_BLOBS {
                             self.blobs.remove(0);
@@ -726,7 +1026,12 @@ impl<M: Model> Harness<M> {
                 Deserialize { i, blob, reuse } => {
                     let c = self.c(i);
                     let bytes: Option<Vec<u8>> = match blob {
-                        Blob::Stored { idx, flips, truncate, fix } => {
+                        Blob::Stored {
+                            idx,
+                            flips,
+                            truncate,
+                            fix,
+                        } => {
                             if self.blobs.is_empty() {
                                 return;
                             }
@@ -758,12 +1063,18 @@ impl<M: Model> Harness<M> {
                     match reuse.and_then(|s| self.slot(s)) {
                         Some(k) => {
                             let mut st = self.states[k];
-                            self.check("fmi2DeSerializeFMUstate", abi::deserialize_fmu_state::<M>(c, p, n, &mut st));
+                            self.check(
+                                "fmi2DeSerializeFMUstate",
+                                abi::deserialize_fmu_state::<M>(c, p, n, &mut st),
+                            );
                             self.states[k] = st;
                         }
                         None if self.states.len() < MAX_STATES => {
                             let mut st: fmi2FMUstate = ptr::null_mut();
-                            self.check("fmi2DeSerializeFMUstate", abi::deserialize_fmu_state::<M>(c, p, n, &mut st));
+                            self.check(
+                                "fmi2DeSerializeFMUstate",
+                                abi::deserialize_fmu_state::<M>(c, p, n, &mut st),
+                            );
                             if !st.is_null() {
                                 self.states.push(st);
                             }
@@ -783,9 +1094,14 @@ impl<M: Model> Harness<M> {
                 }
                 SetContinuousStates { i, x, n, null } => {
                     let n = n.map_or(self.info.n_states, |n| n as usize % MAX_LEN);
-                    let vals: Vec<f64> = (0..n).map(|k| x.get(k).map_or(0.0, |r| r.value(0.1))).collect();
+                    let vals: Vec<f64> = (0..n)
+                        .map(|k| x.get(k).map_or(0.0, |r| r.value(0.1)))
+                        .collect();
                     let p = if null { ptr::null() } else { vals.as_ptr() };
-                    self.check("fmi2SetContinuousStates", abi::set_continuous_states::<M>(self.c(i), p, n));
+                    self.check(
+                        "fmi2SetContinuousStates",
+                        abi::set_continuous_states::<M>(self.c(i), p, n),
+                    );
                 }
                 GetMeArray { i, which, n, null } => {
                     let c = self.c(i);
@@ -795,12 +1111,25 @@ impl<M: Model> Harness<M> {
                     };
                     let n = n.map_or(nx, |n| n as usize % MAX_LEN);
                     let mut buf = vec![0.0f64; n];
-                    let p = if null { ptr::null_mut() } else { buf.as_mut_ptr() };
+                    let p = if null {
+                        ptr::null_mut()
+                    } else {
+                        buf.as_mut_ptr()
+                    };
                     match which % 4 {
                         0 => self.check("fmi2GetDerivatives", abi::get_derivatives::<M>(c, p, n)),
-                        1 => self.check("fmi2GetEventIndicators", abi::get_event_indicators::<M>(c, p, n)),
-                        2 => self.check("fmi2GetContinuousStates", abi::get_continuous_states::<M>(c, p, n)),
-                        _ => self.check("fmi2GetNominalsOfContinuousStates", abi::get_nominals_of_continuous_states::<M>(c, p, n)),
+                        1 => self.check(
+                            "fmi2GetEventIndicators",
+                            abi::get_event_indicators::<M>(c, p, n),
+                        ),
+                        2 => self.check(
+                            "fmi2GetContinuousStates",
+                            abi::get_continuous_states::<M>(c, p, n),
+                        ),
+                        _ => self.check(
+                            "fmi2GetNominalsOfContinuousStates",
+                            abi::get_nominals_of_continuous_states::<M>(c, p, n),
+                        ),
                     };
                 }
                 EnterEventMode(i) => {
@@ -809,18 +1138,35 @@ impl<M: Model> Harness<M> {
                 NewDiscreteStates { i, null } => {
                     let mut e: fmi2EventInfo = std::mem::zeroed();
                     let p = if null { ptr::null_mut() } else { &mut e };
-                    self.check("fmi2NewDiscreteStates", abi::new_discrete_states::<M>(self.c(i), p));
+                    self.check(
+                        "fmi2NewDiscreteStates",
+                        abi::new_discrete_states::<M>(self.c(i), p),
+                    );
                 }
                 EnterContinuousTimeMode(i) => {
-                    self.check("fmi2EnterContinuousTimeMode", abi::enter_continuous_time_mode::<M>(self.c(i)));
+                    self.check(
+                        "fmi2EnterContinuousTimeMode",
+                        abi::enter_continuous_time_mode::<M>(self.c(i)),
+                    );
                 }
                 CompletedIntegratorStep { i, null } => {
                     let (mut a, mut b) = (0, 0);
-                    let (pa, pb) = if null { (ptr::null_mut(), ptr::null_mut()) } else { (&mut a as *mut i32, &mut b as *mut i32) };
-                    self.check("fmi2CompletedIntegratorStep", abi::completed_integrator_step::<M>(self.c(i), 1, pa, pb));
+                    let (pa, pb) = if null {
+                        (ptr::null_mut(), ptr::null_mut())
+                    } else {
+                        (&mut a as *mut i32, &mut b as *mut i32)
+                    };
+                    self.check(
+                        "fmi2CompletedIntegratorStep",
+                        abi::completed_integrator_step::<M>(self.c(i), 1, pa, pb),
+                    );
                 }
                 DirectionalDerivative { i, unknown, known } => {
-                    let u: Vec<u32> = unknown.iter().take(MAX_LEN).map(|&v| self.vr(v, real).0).collect();
+                    let u: Vec<u32> = unknown
+                        .iter()
+                        .take(MAX_LEN)
+                        .map(|&v| self.vr(v, real).0)
+                        .collect();
                     let (k, dk): (Vec<u32>, Vec<f64>) = known
                         .iter()
                         .take(MAX_LEN)
@@ -832,7 +1178,15 @@ impl<M: Model> Harness<M> {
                     let mut du = vec![0.0; u.len()];
                     self.check(
                         "fmi2GetDirectionalDerivative",
-                        abi::get_directional_derivative::<M>(self.c(i), u.as_ptr(), u.len(), k.as_ptr(), k.len(), dk.as_ptr(), du.as_mut_ptr()),
+                        abi::get_directional_derivative::<M>(
+                            self.c(i),
+                            u.as_ptr(),
+                            u.len(),
+                            k.as_ptr(),
+                            k.len(),
+                            dk.as_ptr(),
+                            du.as_mut_ptr(),
+                        ),
                     );
                 }
                 InputDerivatives { i, vars, get } => {
@@ -842,9 +1196,27 @@ impl<M: Model> Harness<M> {
                     let mut vals: Vec<f64> = vars.iter().map(|&(_, _, r)| r.value(1.0)).collect();
                     let c = self.c(i);
                     if get {
-                        self.check("fmi2GetRealOutputDerivatives", abi::get_real_output_derivatives::<M>(c, vrs.as_ptr(), vrs.len(), order.as_ptr(), vals.as_mut_ptr()));
+                        self.check(
+                            "fmi2GetRealOutputDerivatives",
+                            abi::get_real_output_derivatives::<M>(
+                                c,
+                                vrs.as_ptr(),
+                                vrs.len(),
+                                order.as_ptr(),
+                                vals.as_mut_ptr(),
+                            ),
+                        );
                     } else {
-                        self.check("fmi2SetRealInputDerivatives", abi::set_real_input_derivatives::<M>(c, vrs.as_ptr(), vrs.len(), order.as_ptr(), vals.as_ptr()));
+                        self.check(
+                            "fmi2SetRealInputDerivatives",
+                            abi::set_real_input_derivatives::<M>(
+                                c,
+                                vrs.as_ptr(),
+                                vrs.len(),
+                                order.as_ptr(),
+                                vals.as_ptr(),
+                            ),
+                        );
                     }
                 }
                 Platform => {
@@ -876,11 +1248,17 @@ impl<M: Model> Harness<M> {
                     0,
                     0,
                 );
-                assert!(!c.is_null(), "fmi2Instantiate with the right GUID returned NULL");
+                assert!(
+                    !c.is_null(),
+                    "fmi2Instantiate with the right GUID returned NULL"
+                );
                 for mut st in self.states.drain(..) {
                     let s = abi::free_fmu_state::<M>(c, &mut st);
                     assert_eq!(s, OK, "fmi2FreeFMUstate of a live state failed");
-                    assert!(st.is_null(), "fmi2FreeFMUstate did not set *FMUstate to NULL");
+                    assert!(
+                        st.is_null(),
+                        "fmi2FreeFMUstate did not set *FMUstate to NULL"
+                    );
                 }
                 abi::free_instance::<M>(c);
             }

@@ -354,9 +354,17 @@ impl ModelInfo {
             .iter()
             .find(|v| v.vr == vr && matches!(v.kind, Kind::Real { .. }))
     }
-}
 
-impl ModelInfo {
+    /// The variable called `name` (names are unique).
+    pub fn variable(&self, name: &str) -> Option<&'static Variable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The value reference of the variable called `name`.
+    pub fn vr(&self, name: &str) -> Option<u32> {
+        self.variable(name).map(|v| v.vr)
+    }
+
     /// The Real variables, in table order.
     pub fn reals(&self) -> impl Iterator<Item = &'static Variable> + Clone {
         self.variables

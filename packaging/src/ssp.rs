@@ -862,11 +862,9 @@ mod tests {
         }
         assert_eq!(written.len(), expected);
         // The paper's scenario: controller mode IFSM (item value 1 of Mode).
-        let ifsm = fmu_controller::variables::MODES
-            .iter()
-            .find(|m| m.0 == "IFSM")
-            .unwrap()
-            .1;
+        let modes = fmu_controller::variables::info().enumerations;
+        let mode = modes.iter().find(|e| e.name == "Mode").unwrap();
+        let ifsm = mode.items.iter().find(|m| m.0 == "IFSM").unwrap().1;
         assert_eq!(written["mode"], ("ssv:Integer".into(), ifsm.to_string()));
     }
 

@@ -6,258 +6,84 @@
 
 use std::sync::LazyLock;
 
-use fmi2_export::serial::{Reader, Writer};
+use fmi2_export::stored;
+use fmi2_export::table::{Access, Decl, Depends, Identity, Table};
 use fmi2_export::{Experiment, Model, ModelError, ModelResult};
-use model_description::{
-    Causality, DefaultExperiment, Dependencies, EnumerationType, Initial, Kind, ModelInfo,
-    ModelStructure, Unknown, Variability, Variable,
-};
+use model_description::DefaultExperiment;
 
-/// Value references of the Reals.
-pub mod vr {
-    /// Position.
-    pub const X: u32 = 0;
-    /// Velocity.
-    pub const V: u32 = 1;
-    /// der(x).
-    pub const DER_X: u32 = 2;
-    /// der(v).
-    pub const DER_V: u32 = 3;
-    /// Stiffness.
-    pub const K: u32 = 4;
-    /// Damping.
-    pub const C: u32 = 5;
-    /// Mass.
-    pub const M: u32 = 6;
-    /// Input force.
-    pub const F: u32 = 7;
-    /// Natural frequency (calculated parameter).
-    pub const OMEGA: u32 = 8;
-    /// Position bound (tunable).
-    pub const X_MAX: u32 = 9;
-    /// Integer: substeps per communication step (tunable).
-    pub const SUBSTEPS: u32 = 0;
-    /// Enumeration: integration method.
-    pub const METHOD: u32 = 1;
-    /// Boolean: discard a step that leaves |x| <= x_max.
-    pub const DISCARD: u32 = 0;
-}
-
-use Causality::{CalculatedParameter, Input, Output, Parameter};
-use Variability::{Continuous, Fixed, Tunable};
-
-const fn real(
-    name: &'static str,
-    vr: u32,
-    causality: Causality,
-    variability: Variability,
-    description: &'static str,
-    unit: &'static str,
-    start: Option<f64>,
-) -> Variable {
-    let kind = Kind::Real {
-        unit: Some(unit),
-        start,
-        derivative_of: None,
-    };
-    Variable {
-        name,
-        vr,
-        causality,
-        variability,
-        initial: None,
-        description,
-        kind,
-    }
-}
-
-/// A state that is an output, with its start value as the exact initial value.
-const fn state(
-    name: &'static str,
-    vr: u32,
-    description: &'static str,
-    unit: &'static str,
-    start: f64,
-) -> Variable {
-    let v = real(name, vr, Output, Continuous, description, unit, Some(start));
-    Variable {
-        initial: Some(Initial::Exact),
-        ..v
-    }
-}
-
-const fn derivative(
-    name: &'static str,
-    vr: u32,
-    of: u32,
-    description: &'static str,
-    unit: &'static str,
-) -> Variable {
-    let kind = Kind::Real {
-        unit: Some(unit),
-        start: None,
-        derivative_of: Some(of),
-    };
-    Variable {
-        name,
-        vr,
-        causality: Causality::Local,
-        variability: Variability::Continuous,
-        initial: None,
-        description,
-        kind,
-    }
-}
-
-static VARIABLES: &[Variable] = &[
-    state("x", vr::X, "position", "m", 1.0),
-    state("v", vr::V, "velocity", "m/s", 0.0),
-    derivative("der(x)", vr::DER_X, vr::X, "derivative of x", "m/s"),
-    derivative("der(v)", vr::DER_V, vr::V, "acceleration", "m/s2"),
-    real(
-        "k",
-        vr::K,
-        Parameter,
-        Fixed,
-        "spring stiffness",
-        "N/m",
-        Some(4.0),
-    ),
-    real(
-        "c",
-        vr::C,
-        Parameter,
-        Tunable,
-        "damping coefficient",
-        "N.s/m",
-        Some(0.1),
-    ),
-    real("m", vr::M, Parameter, Fixed, "mass", "kg", Some(1.0)),
-    real(
-        "F",
-        vr::F,
-        Input,
-        Continuous,
-        "external force",
-        "N",
-        Some(0.0),
-    ),
-    real(
-        "omega",
-        vr::OMEGA,
-        CalculatedParameter,
-        Fixed,
-        "undamped natural frequency sqrt(k/m)",
-        "rad/s",
-        None,
-    ),
-    real(
-        "x_max",
-        vr::X_MAX,
-        Parameter,
-        Tunable,
-        "position bound of the discard check",
-        "m",
-        Some(1e3),
-    ),
-    Variable {
-        name: "substeps",
-        vr: vr::SUBSTEPS,
-        causality: Parameter,
-        variability: Tunable,
-        initial: None,
-        description: "integration substeps per communication step (>= 1)",
-        kind: Kind::Integer { start: Some(4) },
-    },
-    Variable {
-        name: "method",
-        vr: vr::METHOD,
-        causality: Parameter,
-        variability: Fixed,
-        initial: None,
-        description: "integration method",
-        kind: Kind::Enumeration {
-            type_name: "Method",
-            start: Some(2),
+/// The variables, one row each (value references follow the order of declaration).
+static TABLE: LazyLock<Table<Oscillator>> = LazyLock::new(|| {
+    let mut t = Table::<Oscillator>::new(Identity {
+        model_name: "Oscillator",
+        model_identifier: "oscillator",
+        description: "damped harmonic oscillator (fmi2-export example)",
+        author: "fmi2-export",
+        version: "1.0",
+        license: "MIT OR Apache-2.0",
+        model_exchange: true,
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 10.0,
+            tolerance: 1e-6,
+            step_size: 0.01,
         },
-    },
-    Variable {
-        name: "discard_beyond_x_max",
-        vr: vr::DISCARD,
-        causality: Parameter,
-        variability: Fixed,
-        initial: None,
-        description: "discard (terminate) a step that ends with |x| > x_max",
-        kind: Kind::Boolean { start: Some(true) },
-    },
-];
-
-static METHODS: &[EnumerationType] = &[EnumerationType {
-    name: "Method",
-    items: &[
-        ("Euler", 1, "explicit Euler"),
-        ("RK4", 2, "classic Runge-Kutta, order 4"),
-    ],
-}];
-
-fn on(vrs: &[u32]) -> Dependencies {
-    Dependencies::On(vrs.to_vec())
-}
-
-static INFO: LazyLock<ModelInfo> = LazyLock::new(|| ModelInfo {
-    model_name: "Oscillator",
-    model_identifier: "oscillator",
-    description: "damped harmonic oscillator (fmi2-export example)",
-    author: "fmi2-export",
-    version: "1.0",
-    license: "MIT OR Apache-2.0",
-    model_exchange: true,
-    n_states: 2,
-    n_event_indicators: 0,
-    variables: VARIABLES,
-    enumerations: METHODS,
-    structure: ModelStructure {
-        outputs: vec![
-            Unknown {
-                vr: vr::X,
-                dependencies: on(&[vr::X]),
-            },
-            Unknown {
-                vr: vr::V,
-                dependencies: on(&[vr::V]),
-            },
+    });
+    t.reals(
+        [("x", "m", "position"), ("v", "m/s", "velocity")]
+            .map(|(n, unit, d)| Decl::state(n, unit, d).depends(Depends::Itself)),
+        stored!(|o, i| o.x[i]),
+    );
+    let der_x = Decl::local("der(x)", "m/s", "derivative of x").derivative_of("x");
+    t.real(
+        der_x.depends(Depends::On(vec!["v"])),
+        Access::Computed(|o, _| Ok(o.x[1])),
+    );
+    let der_v = Decl::local("der(v)", "m/s2", "acceleration").derivative_of("v");
+    t.real(
+        der_v.depends(Depends::StatesAndInputs),
+        Access::Computed(|o, _| Ok(o.rhs(o.x)[1])),
+    );
+    t.real(
+        Decl::parameter("k", "N/m", "spring stiffness"),
+        stored!(|o, _| o.k),
+    );
+    t.real(
+        Decl::parameter("c", "N.s/m", "damping coefficient").tunable(),
+        stored!(|o, _| o.c),
+    );
+    t.real(Decl::parameter("m", "kg", "mass"), stored!(|o, _| o.m));
+    t.real(
+        Decl::input("F", "N", "external force"),
+        stored!(|o, _| o.force),
+    );
+    t.real(
+        Decl::calculated_parameter("omega", "rad/s", "undamped natural frequency sqrt(k/m)"),
+        Access::Computed(|o, _| Ok((o.k / o.m).sqrt())),
+    );
+    let x_max = Decl::parameter("x_max", "m", "position bound of the discard check");
+    t.real(x_max.tunable(), stored!(|o, _| o.x_max));
+    let substeps = Decl::parameter(
+        "substeps",
+        "",
+        "integration substeps per communication step (>= 1)",
+    );
+    t.integers([substeps.tunable()], stored!(|o, _| o.substeps));
+    t.enumeration(
+        Decl::parameter("method", "", "integration method"),
+        "Method",
+        [
+            ("Euler", 1, "explicit Euler"),
+            ("RK4", 2, "classic Runge-Kutta, order 4"),
         ],
-        derivatives: vec![
-            Unknown {
-                vr: vr::DER_X,
-                dependencies: on(&[vr::V]),
-            },
-            Unknown {
-                vr: vr::DER_V,
-                dependencies: on(&[vr::X, vr::V, vr::F]),
-            },
-        ],
-        initial_unknowns: vec![
-            Unknown {
-                vr: vr::DER_X,
-                dependencies: on(&[vr::V]),
-            },
-            Unknown {
-                vr: vr::DER_V,
-                dependencies: on(&[vr::X, vr::V, vr::F, vr::K, vr::C, vr::M]),
-            },
-            Unknown {
-                vr: vr::OMEGA,
-                dependencies: on(&[vr::K, vr::M]),
-            },
-        ],
-    },
-    default_experiment: DefaultExperiment {
-        start_time: 0.0,
-        stop_time: 10.0,
-        tolerance: 1e-6,
-        step_size: 0.01,
-    },
+        stored!(|o, _| o.method),
+    );
+    let discard = Decl::parameter(
+        "discard_beyond_x_max",
+        "",
+        "discard (terminate) a step that ends with |x| > x_max",
+    );
+    t.boolean(discard, stored!(|o, _| o.discard));
+    t.finish()
 });
 
 /// The oscillator's complete state.
@@ -316,8 +142,8 @@ impl Oscillator {
 }
 
 impl Model for Oscillator {
-    fn info() -> &'static ModelInfo {
-        &INFO
+    fn table() -> &'static Table<Self> {
+        &TABLE
     }
 
     fn setup_experiment(&mut self, _experiment: Experiment) -> ModelResult {
@@ -342,69 +168,6 @@ impl Model for Oscillator {
                 "parameter substeps = {} must be >= 1",
                 self.substeps
             )));
-        }
-        Ok(())
-    }
-
-    fn get_real(&mut self, vr: u32) -> ModelResult<f64> {
-        Ok(match vr {
-            vr::X => self.x[0],
-            vr::V | vr::DER_X => self.x[1],
-            vr::DER_V => self.rhs(self.x)[1],
-            vr::K => self.k,
-            vr::C => self.c,
-            vr::M => self.m,
-            vr::F => self.force,
-            vr::OMEGA => (self.k / self.m).sqrt(),
-            vr::X_MAX => self.x_max,
-            _ => return Err(ModelError::error(format!("no Real {vr}"))),
-        })
-    }
-
-    fn set_real(&mut self, vr: u32, value: f64) -> ModelResult {
-        match vr {
-            vr::X => self.x[0] = value,
-            vr::V => self.x[1] = value,
-            vr::K => self.k = value,
-            vr::C => self.c = value,
-            vr::M => self.m = value,
-            vr::F => self.force = value,
-            vr::X_MAX => self.x_max = value,
-            _ => return Err(ModelError::error(format!("Real {vr} is not settable"))),
-        }
-        Ok(())
-    }
-
-    fn get_integer(&mut self, vr: u32) -> ModelResult<i32> {
-        match vr {
-            vr::SUBSTEPS => Ok(self.substeps),
-            vr::METHOD => Ok(self.method),
-            _ => Err(ModelError::error(format!("no Integer {vr}"))),
-        }
-    }
-
-    // `substeps` is deliberately only checked at initialisation (and asserted in
-    // `do_step`), so that tests can exercise the layer's panic handling.
-    fn set_integer(&mut self, vr: u32, value: i32) -> ModelResult {
-        match vr {
-            vr::SUBSTEPS => self.substeps = value,
-            vr::METHOD => self.method = value,
-            _ => return Err(ModelError::error(format!("no Integer {vr}"))),
-        }
-        Ok(())
-    }
-
-    fn get_boolean(&mut self, vr: u32) -> ModelResult<bool> {
-        match vr {
-            vr::DISCARD => Ok(self.discard),
-            _ => Err(ModelError::error(format!("no Boolean {vr}"))),
-        }
-    }
-
-    fn set_boolean(&mut self, vr: u32, value: bool) -> ModelResult {
-        match vr {
-            vr::DISCARD => self.discard = value,
-            _ => return Err(ModelError::error(format!("no Boolean {vr}"))),
         }
         Ok(())
     }
@@ -449,36 +212,5 @@ impl Model for Oscillator {
     fn get_derivatives(&mut self, dx: &mut [f64]) -> ModelResult {
         dx.copy_from_slice(&self.rhs(self.x));
         Ok(())
-    }
-
-    fn serialize(&self, out: &mut Vec<u8>) {
-        let mut w = Writer::new(out);
-        w.f64s(&self.x);
-        w.f64s(&[self.k, self.c, self.m, self.force, self.x_max]);
-        w.i32(self.substeps);
-        w.i32(self.method);
-        w.bool(self.discard);
-    }
-
-    fn deserialize(bytes: &[u8]) -> ModelResult<Self> {
-        let mut r = Reader::new(bytes);
-        let mut x = [0.0; 2];
-        r.f64s(&mut x)?;
-        let mut p = [0.0; 5];
-        r.f64s(&mut p)?;
-        let [k, c, m, force, x_max] = p;
-        let (substeps, method, discard) = (r.i32()?, r.i32()?, r.bool()?);
-        r.finish()?;
-        Ok(Self {
-            x,
-            k,
-            c,
-            m,
-            force,
-            x_max,
-            substeps,
-            method,
-            discard,
-        })
     }
 }

@@ -39,10 +39,10 @@ impl<M: Model> ValueType<M> for Real {
     type C = fmi2::fmi2Real;
     const BASE: BaseType = BaseType::Real;
     fn get(model: &mut M, vr: u32) -> ModelResult<f64> {
-        model.get_real(vr)
+        M::table().get_real(model, vr)
     }
     fn set(model: &mut M, vr: u32, value: f64) -> ModelResult {
-        model.set_real(vr, value)
+        M::table().set_real(model, vr, value)
     }
     fn check_set(var: &Variable, value: f64) -> Result<(), String> {
         match value.is_finite() {
@@ -67,10 +67,10 @@ impl<M: Model> ValueType<M> for Integer {
     type C = fmi2::fmi2Integer;
     const BASE: BaseType = BaseType::Integer;
     fn get(model: &mut M, vr: u32) -> ModelResult<i32> {
-        model.get_integer(vr)
+        M::table().get_integer(model, vr)
     }
     fn set(model: &mut M, vr: u32, value: i32) -> ModelResult {
-        model.set_integer(vr, value)
+        M::table().set_integer(model, vr, value)
     }
     /// Enumerations only take the values of their items.
     fn check_set(var: &Variable, value: i32) -> Result<(), String> {
@@ -101,11 +101,13 @@ impl<M: Model> ValueType<M> for Boolean {
     type C = fmi2::fmi2Boolean;
     const BASE: BaseType = BaseType::Boolean;
     fn get(model: &mut M, vr: u32) -> ModelResult<fmi2::fmi2Boolean> {
-        model.get_boolean(vr).map(fmi2::fmi2Boolean::from)
+        M::table()
+            .get_boolean(model, vr)
+            .map(fmi2::fmi2Boolean::from)
     }
     /// Any non-zero value is true (C convention).
     fn set(model: &mut M, vr: u32, value: fmi2::fmi2Boolean) -> ModelResult {
-        model.set_boolean(vr, value != 0)
+        M::table().set_boolean(model, vr, value != 0)
     }
 }
 
@@ -131,11 +133,18 @@ impl<M: Model> Instance<M> {
             check_settable(var, interface, state)?;
             T::check_set(var, value)?;
         }
+        let mut result = Ok(());
         for (&vr, &value) in vrs.iter().zip(values) {
             let r = T::set(&mut self.model, vr, value);
-            self.hook(r)?;
+            result = self.hook(r);
+            if result.is_err() {
+                break;
+            }
         }
-        Ok(())
+        if !vrs.is_empty() {
+            self.model.changed();
+        }
+        result
     }
 
     /// `fmi2GetString` / `fmi2SetString`: there are no String variables.

@@ -1,10 +1,11 @@
-//! Control laws of the paper (Sec. 4) and its comparison laws (Sec. 5), as pure functions.
+//! The sliding-mode laws of the paper (Sec. 4) and its comparison law (Sec. 5), as pure
+//! functions of the error e and its rate: the fixed-time law of Eq. (25)–(28) and the
+//! conventional sliding mode (ISM).
 //!
-//! Error convention (PAPER-NOTES.md): e = q − q_d, e_h = q_h − q_d, e_r = q − q_h.
+//! Error convention (docs/CONTROLLER.md): e = q − q_d, e_h = q_h − q_d, e_r = q − q_h.
 //! With the printed e_r = q_h − q the sliding-mode laws would push the wrong way.
 
 use nalgebra::Vector3;
-use std::f64::consts::PI;
 use std::fmt;
 
 /// sig(x)^a = |x|^a sign(x): the paper's odd-ratio power, defined for negative x
@@ -14,29 +15,6 @@ pub fn sig(x: f64, a: f64) -> f64 {
         0.0
     } else {
         x.abs().powf(a).copysign(x)
-    }
-}
-
-/// A desired trajectory sample: q_d, q̇_d, q̈_d for [q0, q1, q2].
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct Desired {
-    /// q_d.
-    pub q: Vector3<f64>,
-    /// q̇_d.
-    pub qd: Vector3<f64>,
-    /// q̈_d.
-    pub qdd: Vector3<f64>,
-}
-
-/// The desired trajectory of Sec. 5: q_d0 = cos(πt/5) − 1, q_d1 = sin(πt/5),
-/// q_d2 = cos(πt/5).
-pub fn paper_trajectory(t: f64) -> Desired {
-    let w = PI / 5.0;
-    let (s, c) = (w * t).sin_cos();
-    Desired {
-        q: Vector3::new(c - 1.0, s, c),
-        qd: Vector3::new(-w * s, w * c, -w * s),
-        qdd: Vector3::new(-w * w * c, -w * w * s, -w * w * c),
     }
 }
 
@@ -80,6 +58,25 @@ pub struct OddRatio {
     pub num: i32,
     /// Denominator (positive odd).
     pub den: i32,
+}
+
+/// `ratio[0]` is the numerator, `ratio[1]` the denominator (the order of the paper's
+/// exponent pairs m1/n1, p1/q1, m2/n2, p2/q2).
+impl std::ops::Index<usize> for OddRatio {
+    type Output = i32;
+    fn index(&self, i: usize) -> &i32 {
+        [&self.num, &self.den][i]
+    }
+}
+
+impl std::ops::IndexMut<usize> for OddRatio {
+    fn index_mut(&mut self, i: usize) -> &mut i32 {
+        match i {
+            0 => &mut self.num,
+            1 => &mut self.den,
+            _ => panic!("an odd ratio has two terms, not {}", i + 1),
+        }
+    }
 }
 
 impl OddRatio {
@@ -357,20 +354,5 @@ mod tests {
         assert_eq!(sig(-8.0, 1.0 / 3.0), -2.0);
         assert_eq!(sig(0.0, 7.0 / 9.0), 0.0);
         assert!(sig(-1e-300, 7.0 / 9.0).is_finite());
-    }
-
-    #[test]
-    fn paper_trajectory_derivatives_are_consistent() {
-        let h = 1e-6;
-        for t in [0.0, 1.3, 7.7] {
-            let (a, b, c) = (
-                paper_trajectory(t - h),
-                paper_trajectory(t),
-                paper_trajectory(t + h),
-            );
-            assert!(((c.q - a.q) / (2.0 * h) - b.qd).norm() < 1e-8);
-            assert!(((c.qd - a.qd) / (2.0 * h) - b.qdd).norm() < 1e-8);
-        }
-        assert_eq!(paper_trajectory(0.0).q, Vector3::new(0.0, 0.0, 1.0));
     }
 }
