@@ -20,7 +20,6 @@ use crate::sliding_mode::{FixedTimeGains, GainError, SlidingGains, positive};
 use crate::state::{DELTA, N_DOF, Q0, QB, State, joint_deflection};
 use crate::trajectory::Desired;
 use nalgebra::{DMatrix, Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
-use std::fmt;
 
 /// Which law (the FMU's `mode`; the discriminant is its Enumeration value).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -131,11 +130,13 @@ impl Default for ControllerGains {
 }
 
 /// Why a controller cannot be built.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ControllerError {
     /// A gain is invalid.
-    Gain(GainError),
+    #[error(transparent)]
+    Gain(#[from] GainError),
     /// An LQR design failed (which one, and why).
+    #[error("the {which} LQR design failed: {error}")]
     Lqr {
         /// "virtual force (slow)" or "fast subsystem".
         which: &'static str,
@@ -143,28 +144,8 @@ pub enum ControllerError {
         error: CareError,
     },
     /// The nominal model is singular at the initial configuration.
+    #[error("the nominal model is singular at the initial configuration")]
     Singular,
-}
-
-impl fmt::Display for ControllerError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Gain(e) => e.fmt(f),
-            Self::Lqr { which, error } => write!(f, "the {which} LQR design failed: {error}"),
-            Self::Singular => write!(
-                f,
-                "the nominal model is singular at the initial configuration"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for ControllerError {}
-
-impl From<GainError> for ControllerError {
-    fn from(e: GainError) -> Self {
-        Self::Gain(e)
-    }
 }
 
 /// The controller's outputs and diagnostics at one instant.

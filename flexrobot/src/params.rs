@@ -4,8 +4,6 @@
 //! paper's default live; the FMU crates build their variable tables from it (the
 //! controller prefixes the names with `nominal_`).
 
-use std::fmt;
-
 /// Number of physical parameters.
 pub const N_PARAMS: usize = 14;
 
@@ -96,25 +94,14 @@ pub struct Params {
 }
 
 /// A parameter that is not finite or not strictly positive.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("parameter {name} = {value} is invalid: it must be finite and > 0")]
 pub struct ParamError {
     /// The parameter's name (as in [`SPECS`]).
     pub name: &'static str,
     /// The rejected value.
     pub value: f64,
 }
-
-impl fmt::Display for ParamError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "parameter {} = {} is invalid: it must be finite and > 0",
-            self.name, self.value
-        )
-    }
-}
-
-impl std::error::Error for ParamError {}
 
 impl Default for Params {
     /// The paper's values (Sec. 5).

@@ -6,7 +6,6 @@
 //! With the printed e_r = q_h − q the sliding-mode laws would push the wrong way.
 
 use nalgebra::Vector3;
-use std::fmt;
 
 /// sig(x)^a = |x|^a sign(x): the paper's odd-ratio power, defined for negative x
 /// (`powf` of a negative number is NaN); sig(0)^a = 0.
@@ -19,21 +18,14 @@ pub fn sig(x: f64, a: f64) -> f64 {
 }
 
 /// An invalid controller gain, named as in the FMU's variable table.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("invalid {name}: {reason}")]
 pub struct GainError {
     /// The parameter's name.
     pub name: &'static str,
     /// Why it is invalid.
     pub reason: String,
 }
-
-impl fmt::Display for GainError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "invalid {}: {}", self.name, self.reason)
-    }
-}
-
-impl std::error::Error for GainError {}
 
 fn gain_error(name: &'static str, reason: impl Into<String>) -> GainError {
     GainError {

@@ -11,21 +11,14 @@ use std::path::Path;
 use std::ptr;
 
 /// A non-OK status of an FMI call.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{function} returned status {status}")]
 pub struct CallError {
     /// The function.
     pub function: &'static str,
     /// The status it returned.
     pub status: fmi2Status,
 }
-
-impl std::fmt::Display for CallError {
-    fn fmt(&self, fmt: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(fmt, "{} returned status {}", self.function, self.status)
-    }
-}
-
-impl std::error::Error for CallError {}
 
 fn check(function: &'static str, status: fmi2Status) -> Result<(), CallError> {
     if status == f::fmi2Status_fmi2OK {

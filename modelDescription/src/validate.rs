@@ -11,26 +11,14 @@ use crate::{
 
 /// Everything wrong with a [`ModelInfo`], one sentence per problem, each naming the
 /// variable (or element) concerned.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("invalid variable table of {model}: {}", .problems.join("; "))]
 pub struct DescriptionError {
     /// The model identifier of the table.
     pub model: String,
     /// The problems found.
     pub problems: Vec<String>,
 }
-
-impl fmt::Display for DescriptionError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "invalid variable table of {}: {}",
-            self.model,
-            self.problems.join("; ")
-        )
-    }
-}
-
-impl std::error::Error for DescriptionError {}
 
 /// Check `info` against the FMI 2.0 rules: unique names and value references (per base
 /// type), the causality/variability/initial table, required and forbidden start values,
