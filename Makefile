@@ -14,12 +14,14 @@ tools: $(FMI_SIM)
 $(FMI_SIM):
 	$(CARGO) install fmi-sim --locked --version $(FMI_SIM_VERSION) --root .tools
 
-## setup: Python virtual environment from tests/requirements.txt
+## setup: Python virtual environment from tests/requirements.txt, with the project's own
+## package python/ (spacerobot: the master, demo, reproduction, sweep) installed editable
 setup: $(VENV)/.installed
-$(VENV)/.installed: tests/requirements.txt
+$(VENV)/.installed: tests/requirements.txt python/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --upgrade pip
 	$(VENV)/bin/pip install --quiet -r tests/requirements.txt
+	$(VENV)/bin/pip install --quiet --no-deps -e python
 	touch $@
 
 ## fmus: build the shared objects and write dist/*.fmu
@@ -29,12 +31,12 @@ fmus:
 ## demo: set up, build the FMUs, run the open-loop scenario and the paper's Sec. 5
 ## (IFSM, IFSM-NV, ISM, ISM-NV, disturbance), write out/ (figures 3-13, claims.md)
 demo: setup fmus
-	$(PY) tests/demo.py --out out
-	$(PY) tests/reproduce.py --out out
+	$(VENV)/bin/spacerobot-demo --out out
+	$(VENV)/bin/spacerobot-reproduce --out out
 
 ## figures: regenerate docs/figures/*.png (and out/claims.md) for docs/RESULTS.md
 figures: setup fmus
-	$(PY) tests/reproduce.py --out out --docs docs/figures
+	$(VENV)/bin/spacerobot-reproduce --out out --docs docs/figures
 
 ## rust-test: the workspace's Rust tests (release: the physics tests integrate for seconds)
 ## (the conformance tests load the FMU shared objects, which `cargo test` does not build)
@@ -55,7 +57,7 @@ test: rust-test pytest
 SWEEP_RUNS  ?= 1000
 SWEEP_FLAGS ?=
 sweep: setup fmus
-	$(PY) tests/sweep.py --runs $(SWEEP_RUNS) --out out/sweep $(SWEEP_FLAGS)
+	$(VENV)/bin/spacerobot-sweep --runs $(SWEEP_RUNS) --out out/sweep $(SWEEP_FLAGS)
 
 ## bench: criterion benchmarks (figures in docs/PERFORMANCE.md)
 bench:
@@ -64,7 +66,7 @@ bench:
 
 ## memcheck: 10,000 instantiate/initialise/free cycles per FMU under valgrind memcheck
 memcheck:
-	CARGO=$(CARGO) tests/memcheck.sh
+	CARGO=$(CARGO) tools/memcheck.sh
 
 ## fuzz: cargo-fuzz (libFuzzer + ASan) on random FMI call sequences, FUZZ_SECONDS per
 ## target (fuzz/README.md); fuzz-ci: the bounded CI run (30 s per target)

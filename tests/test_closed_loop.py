@@ -1,4 +1,4 @@
-"""IfsmController.fmu alone and closed around FlexibleSpaceRobot.fmu through FMPy (tests/cosim.py).
+"""IfsmController.fmu alone and closed around FlexibleSpaceRobot.fmu through FMPy (spacerobot.cosim).
 
 Tolerances are the paper's numbers where it gives one (0.0199 rad tracking level, 5.6 s
 system convergence time, Eq. (35)'s T_fixed to the 4 printed decimals), otherwise the
@@ -17,8 +17,8 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
-from cosim import Master
-from plant import STATES
+from spacerobot.cosim import Master
+from spacerobot.plant import STATES
 
 THRESHOLD = 0.0199  # rad, the paper's tracking level
 LATE = 5.6  # s, the paper's IFSM system convergence time
@@ -181,10 +181,10 @@ def test_master_wires_everything_by_name(plant_fmu, controller_fmu, capsys):
 
 
 def test_cli_runs(plant_fmu, controller_fmu):
-    script = Path(__file__).with_name("cosim.py")
-    done = subprocess.run([sys.executable, str(script), "--help"], capture_output=True, text=True)
+    script = Path(sys.executable).with_name("spacerobot-cosim")  # the console script of `make setup`
+    done = subprocess.run([str(script), "--help"], capture_output=True, text=True)
     assert done.returncode == 0 and "wires" in done.stdout.lower()
-    done = subprocess.run([sys.executable, str(script), plant_fmu, controller_fmu, "--stop", "0.1", "--set",
+    done = subprocess.run([str(script), plant_fmu, controller_fmu, "--stop", "0.1", "--set",
                            "controller.mode=ISM", "--record", "q0,tau0"], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "ok; 100 steps" in done.stdout
@@ -273,7 +273,7 @@ def test_ifsm_tracks_with_a_stiffer_nominal_link_2(master, nominal):
 def closed_loop_snapshot(plant_fmu, controller_fmu, serialise):
     """Runs 1 s, snapshots both FMUs, runs 0.3 s, restores (through serialisation or not) and
     reruns 0.3 s: returns the two end states (plant states and torques)."""
-    from plant import Slave
+    from spacerobot.plant import Slave
 
     taus = ["tau0", "tau_m1", "tau_m2"]
     p = Slave(plant_fmu, "p").init()

@@ -21,8 +21,8 @@ What is compared, and why the tolerances are what they are:
 1. CS, constant torques (tau0 = 0, tau_m1 = 2 N.m from an input CSV), bent link
    delta11 = 0.01 and the parameter k_b = 400 as start values (k_b reaches the FMU: the
    default k_b moves the states by 1.1e-2 within 0.5 s), 3 s at 1 ms, tolerance 1e-10:
-   against our own fixed-step loop over the same FMU (tests/plant.py Slave, the calls of
-   tests/cosim.py's Master) the 20 states and the energy agree BITWISE (measured max
+   against our own fixed-step loop over the same FMU (spacerobot.plant Slave, the calls of
+   spacerobot.cosim's Master) the 20 states and the energy agree BITWISE (measured max
    difference 0.0): same binary, same calls, same step sizes. Allowed: 1e-12.
    Against FMPy's simulate_fmu the difference is measured 4.2e-13 (positions), 4.3e-12
    (velocities), 8.3e-13 J (energy): FMPy's step is (k+1)h - kh, off from h by an ulp,
@@ -62,7 +62,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from plant import STATES, Slave, simulate
+from spacerobot.plant import STATES, Slave, simulate
 
 H_CS = 1e-3
 CONSTANT = {"tau0": 0.0, "tau_m1": 2.0}
@@ -132,7 +132,7 @@ def run(fmi_sim, fmu, tmp_path, interface, stop, interval, start=None, inputs=No
 
 
 def reference(fmu, u, stop, h=H_CS, tolerance=1e-10, start=None):
-    """Our fixed-step loop (the calls of tests/cosim.py): set u(t_k), doStep(k h, h)."""
+    """Our fixed-step loop (the calls of spacerobot.cosim): set u(t_k), doStep(k h, h)."""
     s = Slave(fmu)
     try:
         s.fmu.setupExperiment(tolerance=tolerance, startTime=0.0, stopTime=stop)

@@ -5,7 +5,7 @@ dist/FlexibleSpaceRobot.fmu and dist/IfsmController.fmu into a Co-Simulation FMU
 binary (`resources/linux64/container.so`, shipped precompiled in the toolbox wheel) loads
 both and steps them on a fixed internal step. The description (a JSON file here; the CLI
 also takes the same routing as CSV) is generated from the two model descriptions by the
-rule of our master tests/cosim.py: every output feeds the input of the other FMU with the
+rule of our master spacerobot.cosim: every output feeds the input of the other FMU with the
 same name and type (20 states -> controller, tau0 tau_m1 tau_m2 -> plant). The plant must
 be listed FIRST (see below). `fmpy.simulate_fmu` then simulates the container with a
 communication step (`output_interval`) of 1 ms; the internal step is 1 ms too.
@@ -72,7 +72,7 @@ from fmpy.validation import validate_fmu
 import fmu_manipulation_toolbox
 from fmu_manipulation_toolbox.assembly import Assembly
 
-from cosim import Master, _Logger, wiring
+from spacerobot.cosim import Master, _Logger, wiring
 
 STEP = 1e-3  # s: the paper's communication step, the container's internal step
 STOP = 10.0  # s: the paper's scenario

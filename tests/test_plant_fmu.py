@@ -10,7 +10,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2Terminated
 from fmpy.validation import validate_fmu
 
-from plant import DEFLECTED, INPUTS, STATES, Slave, simulate
+from spacerobot.plant import DEFLECTED, INPUTS, STATES, Slave, simulate
 
 TORQUES = {"tau0": 2.0, "tau_m1": 0.5, "tau_m2": -0.3, "d0": 0.1, "d1": 0.2, "d2": -0.1}
 

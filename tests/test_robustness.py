@@ -10,7 +10,7 @@
 4. fmutool -check (fmu-manipulation-toolbox, tests/requirements.txt) passes on both FMUs.
 
 The closed loops are driven by `Loop` (below), which wires the two FMU2Slave instances exactly as
-tests/cosim.py's Master does, so that a test can reach both instances between steps; one test checks that
+spacerobot.cosim's Master does, so that a test can reach both instances between steps; one test checks that
 the two drivers record bit-identical runs.
 """
 
@@ -26,8 +26,8 @@ import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2Terminated
 
-from cosim import ROLES, STATUS_LABELS, Master
-from plant import DEFLECTED, Slave
+from spacerobot.cosim import ROLES, STATUS_LABELS, Master
+from spacerobot.plant import DEFLECTED, Slave
 
 TESTS = Path(__file__).resolve().parent
 H = 1e-3  # communication step [s]
@@ -266,7 +266,7 @@ def check_blob(blob, model_identifier, guid):
 PLANT_CHILD = """
 import numpy as np
 from fmpy import extract
-from plant import Slave
+from spacerobot.plant import Slave
 from test_robustness import trajectory
 s = Slave({fmu}, "child", unzipdir=extract({fmu}, {unzipdir})).init()
 with open({blob}, "rb") as f:
@@ -315,7 +315,7 @@ def test_plant_state_get_set_serialise_and_another_process_are_bit_identical(mas
 
 LOOP_CHILD = """
 import numpy as np
-from cosim import Master
+from spacerobot.cosim import Master
 from test_robustness import Loop
 with Master({plant}, {controller}, quiet=True) as m:
     loop = Loop(m, names=("child-plant", "child-controller")).init()

@@ -6,10 +6,10 @@ What is compared, and why the tolerances are what they are:
 - The archive: SystemStructure.ssd and resources/paper.ssv validate against the SSP 1.0
   XSDs shipped with FMPy (fmpy/ssp/schema, checked with xmlschema; FMPy's own reader
   validates both again with lxml). Its connections are exactly the by-name wiring of the
-  two FMUs' model descriptions (the rule of tests/cosim.py), and paper.ssv holds every
+  two FMUs' model descriptions (the rule of spacerobot.cosim), and paper.ssv holds every
   parameter of both FMUs at its start value.
 
-- Our master (tests/cosim.py) exchanges before stepping: the torque applied over
+- Our master (spacerobot.cosim) exchanges before stepping: the torque applied over
   [t_k, t_k+1] is computed from the plant state at t_k. Both SSP importers step every FMU
   first and copy outputs to inputs afterwards (FMPy: fmpy/ssp/simulation.py, simulate_ssp;
   ecos: simulation::step, a Jacobi scheme), so the plant integrates [t_k, t_k+1] with
@@ -66,7 +66,7 @@ from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd, read_ssv
 from fmpy.ssp.simulation import simulate_ssp
 
 from conftest import DIST
-from cosim import Master, wiring
+from spacerobot.cosim import Master, wiring
 
 try:
     from ecospy import EcosLib, EcosSimulation, EcosSimulationStructure, SimulationListener

@@ -1,4 +1,4 @@
-"""tests/sweep.py (the Monte Carlo sweep on Dask) and cosim's instance reuse (fmi2Reset).
+"""spacerobot.sweep (the Monte Carlo sweep on Dask) and cosim's instance reuse (fmi2Reset).
 
 What is compared, and why the comparisons are exact:
 - A sweep through a REAL `dask scheduler` and two `dask worker` processes (started here
@@ -14,7 +14,7 @@ What is compared, and why the comparisons are exact:
   a diverging IFSM-NV run, drawn parameters with a disturbance, an fmi2Error at
   initialisation, a run stopped by a bound, the default again) against a fresh instance
   per run: every recorded sample and the outcome identical; one instantiation per FMU.
-- The command line (`python tests/sweep.py ... --scheduler ...`): its CSV has one row per
+- The command line (`spacerobot-sweep ... --scheduler ...`): its CSV has one row per
   case, the expected columns, and reads back (floats are written with repr) equal to the
   rows of the in-process sweep; the plot and summary.md are written.
 - The draws: case i depends on (seed, i) only, within +-20 % and [0, 5] N.m.
@@ -35,8 +35,8 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-import sweep
-from cosim import Master
+from spacerobot import sweep
+from spacerobot.cosim import Master
 
 STOP = 6.0  # s, shorter than the paper's 10 s: the test budget
 SEED = 7
@@ -105,7 +105,7 @@ def scheduler(request, tmp_path_factory):
     tmp = tmp_path_factory.mktemp("dask")
     (tmp / "tmp").mkdir()
     env = dict(os.environ, TMPDIR=str(tmp / "tmp"))  # the workers' extracted FMUs land here
-    env.pop("PYTHONPATH", None)  # the workers find tests/ through the task, not the environment
+    env.pop("PYTHONPATH", None)  # the workers import the installed package, not a path
     port = free_port()
     address = f"tcp://127.0.0.1:{port}"
     procs = []
@@ -189,7 +189,7 @@ def test_a_real_scheduler_gives_the_localcluster_results_bit_for_bit(distributed
 
 def test_the_command_writes_csv_plot_and_summary(distributed_run, scheduler, tmp_path, plant_fmu, controller_fmu):
     out = tmp_path / "sweep"
-    cmd = [sys.executable, str(HERE / "sweep.py"), "--runs", str(N), "--seed", str(SEED), "--stop", str(STOP),
+    cmd = [str(Path(sys.executable).with_name("spacerobot-sweep")), "--runs", str(N), "--seed", str(SEED), "--stop", str(STOP),
            "--scheduler", scheduler["address"], "--out", str(out), "--no-progress",
            "--plant", plant_fmu, "--controller", controller_fmu]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path)

@@ -1,6 +1,6 @@
 """FMUs we did not write, mixed with ours: proof that the README's interface contract is
 enough for a stranger. Both third-party FMUs are built here with pythonfmu from
-tests/third_party/ and wired by name by our master (tests/cosim.py), unchanged.
+tests/third_party/ and wired by name by our master (spacerobot.cosim), unchanged.
 
 (a) PdController.py, a PD regulator of q0, qm1, qm2, closed around FlexibleSpaceRobot.fmu.
     What the PD law predicts, for a plant without damping or gravity: the Lyapunov
@@ -35,7 +35,7 @@ from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 from pythonfmu.builder import FmuBuilder
 
-from cosim import Master
+from spacerobot.cosim import Master
 
 THIRD_PARTY = Path(__file__).with_name("third_party")
 THRESHOLD = 0.0199  # rad, the paper's tracking level

@@ -11,7 +11,7 @@
 //! 3. slow control τ_oj = M0 (q̈_ref + v) + n0 with v the sliding-mode error acceleration
 //!    on e_r = q − q_ref (fixed-time, Eq. (28)/(38); or conventional, ISM);
 //! 4. fast control τ_nf = −K_f [q_b, q̇_b, σ − K_m⁻¹τ_ns, σ̇] (Eq. (43)–(45)), zero for -NV;
-//! 5. motor law τ_m = (I + K_c)(τ_ns + τ_nf) − K_c K_m σ (Eq. (12)–(13)), τ0 = τ_oj[0].
+//! 5. motor law τ_m = (I + K_c)(τ_ns + τ_nf) − K_c K_m σ (Eq. (12)–(13)), τ0 = τ_oj\[0\].
 
 use crate::care::{CareError, lqr_gain};
 use crate::decomposition::{fast_subsystem, slow_subsystem, virtual_force_system};
@@ -99,11 +99,11 @@ pub struct ControllerGains {
     pub k1: [f64; 3],
     /// K2 = diag, hybrid-trajectory generator stiffness, Eq. (36).
     pub k2: [f64; 3],
-    /// Q_s = diag(qs[0]·I4 on δ, qs[1]·I3 on e, qs[2]·I4 on δ̇, qs[3]·I3 on ė), Eq. (42).
+    /// Q_s = diag(qs\[0\]·I4 on δ, qs\[1\]·I3 on e, qs\[2\]·I4 on δ̇, qs\[3\]·I3 on ė), Eq. (42).
     pub qs: [f64; 4],
     /// R_s = rs·I3.
     pub rs: f64,
-    /// Q_f = diag(qf[0] on q_b, qf[1] on q̇_b, qf[2]·I2 on σ − σ̄, qf[3]·I2 on σ̇), Eq. (43).
+    /// Q_f = diag(qf\[0\] on q_b, qf\[1\] on q̇_b, qf\[2\]·I2 on σ − σ̄, qf\[3\]·I2 on σ̇), Eq. (43).
     pub qf: [f64; 4],
     /// R_f = rf·I2.
     pub rf: f64,

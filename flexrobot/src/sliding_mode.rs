@@ -107,7 +107,7 @@ pub struct FixedTimeGains {
     pub a3: OddRatio,
     /// a4 = p2/q2 < 1.
     pub a4: OddRatio,
-    /// Lower bound on |e| in the singular term |e|^(a2−1) ė of Eq. (28) [rad]; see
+    /// Lower bound on |e| in the singular term |e|^(a2−1) ė of Eq. (28), in rad; see
     /// docs/CONTROLLER.md.
     pub e_floor: f64,
 }

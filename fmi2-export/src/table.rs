@@ -51,7 +51,7 @@ use crate::serial::{Reader, Writer};
 
 /// Where a variable's value lives in the model `M`; `T` is its C value type (`f64`,
 /// `i32` for Integers and Enumerations, `bool`). The `usize` is the row's position
-/// within the group it was declared in (see [`Table::reals`]), so that one accessor
+/// within the group it was declared in (see [`TableBuilder::reals`]), so that one accessor
 /// serves a block of variables, e.g. `|m, i| m.y[i]`.
 pub enum Access<M, T> {
     /// A value the model keeps: read by `get`, written by `set` (which may reject a
@@ -286,6 +286,11 @@ pub struct Identity {
     pub default_experiment: DefaultExperiment,
 }
 
+/// Reads a stored variable.
+type Getter<M, T> = fn(&M, usize) -> T;
+/// Writes a stored variable.
+type Setter<M, T> = fn(&mut M, usize, T) -> ModelResult;
+
 /// One row's accessor and its position within its group.
 struct Slot<M, T> {
     access: Access<M, T>,
@@ -320,15 +325,8 @@ impl<M, T: Copy> Slots<M, T> {
             Access::Computed(_) => Err(ModelError::not_settable(base.name(), vr)),
         }
     }
-    fn stored(
-        &self,
-    ) -> impl Iterator<
-        Item = (
-            fn(&M, usize) -> T,
-            fn(&mut M, usize, T) -> ModelResult,
-            usize,
-        ),
-    > {
+    /// The stored variables' accessors (`Access::Stored`) with their positions.
+    fn stored(&self) -> impl Iterator<Item = (Getter<M, T>, Setter<M, T>, usize)> {
         self.0.iter().filter_map(|s| match s.access {
             Access::Stored { get, set } => Some((get, set, s.index)),
             Access::Computed(_) => None,

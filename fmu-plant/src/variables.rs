@@ -14,7 +14,7 @@ use std::sync::OnceLock;
 pub const DEFAULT_RTOL: f64 = 1e-8;
 /// Default absolute tolerance.
 pub const DEFAULT_ATOL: f64 = 1e-10;
-/// Default RK4 step [s] (paper Sec. 5).
+/// Default RK4 step in s (paper Sec. 5).
 pub const DEFAULT_RK4_STEP: f64 = 0.01;
 
 const DESCRIPTION: &str = "Planar space robot with fully flexible base, links and joints \

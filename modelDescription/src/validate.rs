@@ -2,7 +2,6 @@
 //! written and when an FMU is instantiated.
 
 use std::collections::{BTreeSet, HashMap, HashSet};
-use std::fmt;
 
 use crate::rules::{BaseType, initial_rule};
 use crate::{

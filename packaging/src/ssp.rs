@@ -12,7 +12,7 @@
 //!   to both components through `ssd:ParameterBindings`.
 //!
 //! The wiring is computed, never listed: [`connections`] connects every output of one
-//! component to the input of the same name of another (the rule of `tests/cosim.py`),
+//! component to the input of the same name of another (the rule of `spacerobot.cosim`),
 //! from the components' variable tables. The parameters are the tables' `parameter`
 //! variables with their start values ([`parameters`]).
 //!
@@ -377,10 +377,10 @@ pub struct BaseUnit {
 /// `<ssd:DefaultExperiment>`.
 #[derive(Clone, Debug, Serialize)]
 pub struct DefaultExperiment {
-    /// Start time [s].
+    /// Start time, in s.
     #[serde(rename = "@startTime")]
     pub startTime: f64,
-    /// Stop time [s].
+    /// Stop time, in s.
     #[serde(rename = "@stopTime")]
     pub stopTime: f64,
 }

@@ -92,7 +92,7 @@ pub enum CareError {
     InaccurateSolution {
         /// Relative residual achieved.
         relative_residual: f64,
-        /// Tolerance ([`CareOptions::max_residual`]).
+        /// Tolerance ([`CareOptions::max_residual`](super::CareOptions::max_residual)).
         tolerance: f64,
     },
     /// The closed loop `A − BK` of the computed solution is not Hurwitz.

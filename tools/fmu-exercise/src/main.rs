@@ -5,7 +5,7 @@
 //! `every`-th cycle, default 1] / fmi2FreeInstance.
 //! Exits non-zero on the first call that does not return fmi2OK.
 //!
-//! `tests/memcheck.sh` runs it under `valgrind --tool=memcheck --leak-check=full`: every
+//! `tools/memcheck.sh` runs it under `valgrind --tool=memcheck --leak-check=full`: every
 //! cycle must give back all it allocated.
 
 use std::path::PathBuf;

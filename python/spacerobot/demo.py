@@ -15,17 +15,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from plant import INPUTS, STATES, simulate  # noqa: E402
+from spacerobot import PLANT_FMU  # noqa: E402
+from spacerobot.plant import INPUTS, STATES, simulate  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
 PULSE = (0.5, 1.0, 2.0)  # start [s], end [s], tau_m1 [N.m]
 
 
-def main():
+def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default="out")
-    parser.add_argument("--fmu", default=str(ROOT / "dist" / "FlexibleSpaceRobot.fmu"))
-    args = parser.parse_args()
+    parser.add_argument("--fmu", default=PLANT_FMU, help="the plant FMU (default: the repository's dist/)")
+    args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 

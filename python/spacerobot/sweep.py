@@ -1,21 +1,21 @@
 """Monte Carlo robustness study of the closed loop (plant + IfsmController, IFSM) on Dask.
 
-    python tests/sweep.py --runs 1000 --out out/sweep                  # embedded LocalCluster
-    python tests/sweep.py --runs 1000 --scheduler tcp://host:8786      # an existing scheduler
+    spacerobot-sweep --runs 1000 --out out/sweep                  # embedded LocalCluster
+    spacerobot-sweep --runs 1000 --scheduler tcp://host:8786      # an existing scheduler
 
 Case i (i = 0, 1, ...) draws, from numpy's default_rng(SeedSequence([seed, i])) and so from
 (seed, i) only:
   - every `nominal_*` Real parameter of the controller FMU (read from its model
     description: the controller's internal model of the robot), uniform within
     +-spread (default 20 %) of its default; the plant stays at the paper's values, so
-    this is model uncertainty as in tests/reproduce.py's "IFSM m0x.. EIx.." runs;
+    this is model uncertainty as in spacerobot.reproduce's "IFSM m0x.. EIx.." runs;
   - a disturbance torque on each of the plant inputs d0, d1, d2 with an amplitude uniform
     in [0, d_max] (default 5 N.m), held constant from t = 0 (the reading of the paper's
-    d = diag(5, 5, 5) in tests/reproduce.py and docs/RESULTS.md); `--disturbance sine`
+    d = diag(5, 5, 5) in spacerobot.reproduce and docs/RESULTS.md); `--disturbance sine`
     uses a sin(t) instead (reproduce.py's check), `mixed` draws one of the two per case.
 Each case is the paper's scenario otherwise: controller mode IFSM, 10 s at 1 ms.
 
-Metrics per case (definitions imported from tests/reproduce.py): outcome (ok, or the
+Metrics per case (definitions imported from spacerobot.reproduce): outcome (ok, or the
 plant's / controller's discard / error with the variable it names, nonfinite, ...),
 convergence time tconv_i = first time after which |e_i| stays below 0.0199 rad
 (reproduce.convergence_time) and the system's tconv = max_i tconv_i, the late tracking
@@ -29,14 +29,14 @@ threads_per_worker=1, --n-workers, default: the number of cores) and an existing
 scheduler (--scheduler). Each case is one task. A worker process keeps ONE instance of
 each FMU per worker thread (a cosim.Session, fmi2Reset between cases) in a module-level
 cache keyed by the FMU paths and their mtime/size; a reused instance gives the same
-results bit for bit as a fresh one (tests/test_sweep.py). The FMU paths and this
-directory (tests/, imported by the task on the worker) must be valid on every worker:
-true on this machine and on a shared file system; with remote workers, put the
-repository at the same path there. Writes OUT/sweep.csv (one row per case, floats
+results bit for bit as a fresh one (tests/test_sweep.py). Every worker imports this
+package (installed into the worker's Python: `pip install -e python/`), and the FMU paths
+must be valid there: true on this machine and on a shared file system; with remote
+workers, put the FMUs at the same path there. Writes OUT/sweep.csv (one row per case, floats
 written with repr: exact), OUT/sweep.png (distributions, outcome counts) and
 OUT/summary.md (counts, percentiles; also printed).
 
-From Python: `sweep.sweep(runs, seed, ..., scheduler=None | "tcp://...")` returns the
+From Python: `spacerobot.sweep.sweep(runs, seed, ..., scheduler=None | "tcp://...")` returns the
 rows; a script that starts the LocalCluster needs the `if __name__ == "__main__":` guard
 (the workers are spawned processes).
 """
@@ -56,18 +56,15 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-if str(HERE) not in sys.path:
-    sys.path.insert(0, str(HERE))
 
 import numpy as np  # noqa: E402
 
-from cosim import Master  # noqa: E402
-from reproduce import LATE, STEADY, STEP, STOP, THRESHOLD, convergence_time  # noqa: E402
+from spacerobot import CONTROLLER_FMU, PLANT_FMU  # noqa: E402
+from spacerobot.cosim import Master  # noqa: E402
+from spacerobot.reproduce import LATE, STEADY, STEP, STOP, THRESHOLD, convergence_time  # noqa: E402
 
-PLANT = str(ROOT / "dist" / "FlexibleSpaceRobot.fmu")
-CONTROLLER = str(ROOT / "dist" / "IfsmController.fmu")
+PLANT = PLANT_FMU
+CONTROLLER = CONTROLLER_FMU
 SPREAD = 0.2  # +-20 % of each nominal parameter's default
 D_MAX = 5.0  # N.m: the paper's disturbance amplitude
 DISTURBANCES = ("constant", "sine", "mixed")
@@ -247,20 +244,10 @@ def run_case(plant: str, controller: str, case: dict, stop_time: float = STOP, s
 
 # ---------------------------------------------------------------------------- Dask
 
-def _task(tests_dir):
-    """The task function, a closure: cloudpickle sends it by value, so that any worker
-    (also one that joins later) imports THIS module from `tests_dir` (a module-level
-    function would be sent by reference and need tests/ on the worker's sys.path)."""
-
-    def task(name, *args, **kw):
-        import importlib
-        import sys
-
-        if tests_dir not in sys.path:
-            sys.path.insert(0, tests_dir)
-        return getattr(importlib.import_module("sweep"), name)(*args, **kw)
-
-    return task
+def task(name, *args, **kw):
+    """What a worker runs: the function `name` of this module (every worker imports the
+    installed package, so its per-thread FMU sessions live in one module)."""
+    return globals()[name](*args, **kw)
 
 
 def worker_check(plant, controller):
@@ -307,7 +294,6 @@ def run_cases(client, cases, plant=PLANT, controller=CONTROLLER, stop_time=STOP,
     from distributed import as_completed
 
     plant, controller = str(Path(plant).resolve()), str(Path(controller).resolve())
-    task = _task(str(HERE))
     client.wait_for_workers(wait_for_workers, timeout=timeout)
     checks = client.run(task, "worker_check", plant, controller)  # also imports the modules on every worker
     bad = {w: c["missing"] for w, c in checks.items() if c["missing"]}
@@ -590,7 +576,7 @@ def plot(result: SweepResult, path):
     plt.close(fig)
 
 
-def write_outputs(result: SweepResult, out, command="python tests/sweep.py"):
+def write_outputs(result: SweepResult, out, command="spacerobot-sweep"):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     write_csv(result.rows, out / "sweep.csv")
@@ -626,7 +612,7 @@ def main(argv=None):
         p.error("--runs must be >= 1, --seed and --first >= 0")
     if args.scheduler and args.n_workers:
         p.error("--n-workers sizes the embedded LocalCluster; with --scheduler the workers are the scheduler's")
-    command = "python tests/sweep.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    command = "spacerobot-sweep " + " ".join(argv if argv is not None else sys.argv[1:])
     result = sweep(args.runs, args.seed, args.first, args.plant, args.controller, args.stop, args.step, args.spread,
                    args.d_max, args.disturbance, args.scheduler, args.n_workers, progress=not args.no_progress)
     text = write_outputs(result, args.out, command.strip())
@@ -636,7 +622,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    # Run as the module `sweep` (not `__main__`), so that the workers' cache lives in one importable module.
-    import sweep as _self
-
-    sys.exit(_self.main())
+    sys.exit(main())

@@ -1,6 +1,6 @@
 """A small fixed-step FMI 2.0 Co-Simulation master for two FMUs wired by name (FMPy).
 
-    python tests/cosim.py dist/FlexibleSpaceRobot.fmu dist/IfsmController.fmu \\
+    spacerobot-cosim dist/FlexibleSpaceRobot.fmu dist/IfsmController.fmu \\
         --set controller.mode=3 --stop 10 --step 1e-3 --record q0,e0,tau0 --csv run.csv
 
 Any two FMI 2.0 CS FMUs work: every output of one FMU is connected to the input of the
@@ -16,7 +16,7 @@ and becomes an `Outcome` (status, time, FMU, variable, message, captured log lin
 instead of a traceback. The log is captured through FMPy's logger proxy.
 
 By default every `Master.run()` instantiates both FMUs and frees them at the end. For
-many runs of the same pair (parameter studies, tests/sweep.py) `Master.run(..., reuse=True)`
+many runs of the same pair (parameter studies, spacerobot.sweep) `Master.run(..., reuse=True)`
 or a `Master.session()` keeps ONE instance of each FMU and calls fmi2Reset between runs
 (FMPy's parameter-variation pattern: instantiate once, then per run reset,
 setupExperiment, start values, enter/exit initialisation, step); the results are the
@@ -507,184 +507,219 @@ class Master:
         unknown = set(start_values) - set(ROLES)
         if unknown:
             raise KeyError(f"start_values keys must be 'plant'/'controller', not {sorted(unknown)}")
-
-        # External signals into plant/controller inputs: (role, name, function).
-        externals = []
-        if disturbance is not None:
-            missing = [n for n in disturbance_inputs if n not in self.models["plant"].inputs]
-            if missing:
-                raise KeyError(f"the plant has no inputs {missing} for the disturbance")
-        for key, f in (signals or {}).items():
-            role, name = self.resolve(key)
-            if name not in self.models[role].inputs:
-                raise KeyError(f"{role}.{name} is not an input")
-            externals.append((role, name, f))
-        fed = {(r, n) for r, n, _ in externals}
-        if disturbance is not None:
-            fed |= {("plant", n) for n in disturbance_inputs}
-        unwired = {r: [n for n in names if (r, n) not in fed] for r, names in self.unwired_by_wiring.items()}
-        for role, names in unwired.items():
-            if names:
-                self._warn(f"cosim: warning: {role} inputs left unwired (at their start values): {', '.join(names)}")
-
-        record_keys = list(dict.fromkeys(record))
-        resolved = [self.resolve(k) for k in record_keys]
-        bound_keys = list(bounds or {})
-        bound_resolved = [self.resolve(k) for k in bound_keys]
-
-        inst: dict[str, _Instance] = {}
-        outcome = Outcome()
         n_steps = int(round((stop_time - start_time) / step))
-        if n_steps < 1 or not math.isclose(start_time + n_steps * step, stop_time, rel_tol=0, abs_tol=1e-9 * max(1.0, abs(stop_time))):
+        if n_steps < 1 or not math.isclose(start_time + n_steps * step, stop_time, rel_tol=0,
+                                           abs_tol=1e-9 * max(1.0, abs(stop_time))):
             raise ValueError(f"(stop_time - start_time) = {stop_time - start_time} is not a multiple of step = {step}")
-        n_rec = n_steps // decimate + 1 + (1 if n_steps % decimate else 0)
-        data = {"time": np.full(n_rec, np.nan)}
-        for k in record_keys:
-            data[k] = np.full(n_rec, np.nan)
-        rec_i = 0
-        k = 0
-        phase = "instantiate"
-        current = None  # role whose call is in progress, for error attribution
-        t = start_time
+        feeds = self._feeds(disturbance, disturbance_inputs, signals)
+        unwired = self._unwired(feeds)
+        run = _Run(self, feeds, record, bounds, n_steps, decimate)
         if session is None:
             logger = _Logger(echo=echo_log)
         else:
             session._begin(echo_log)
             logger = session.logger
-
+        run.logger = logger
+        outcome = Outcome()
         try:
-            for role in ROLES:
-                current = role
-                if session is None:
-                    inst[role] = _Instance(self.models[role], logger, logging_on)
-                else:
-                    inst[role] = session._acquire(role, logging_on)
-            P, C = inst["plant"], inst["controller"]
-
-            # Buffers. Read per FMU: the outputs it feeds, then the recorded/bounded values.
-            feeds = {src: [n for s, _, n in self.wired if s == src and self.models[src].vars[n].type == "Real"] for src in ROLES}
-            other = {src: [n for s, _, n in self.wired if s == src and self.models[src].vars[n].type != "Real"] for src in ROLES}
-            watch = {r: [] for r in ROLES}
-            for role, var in resolved + bound_resolved:
-                v = self.models[role].vars[var]
-                # Inputs are read after they are set (in store/checks), the rest with the outputs.
-                if v.type == "Real" and v.causality != "input" and var not in feeds[role] and var not in watch[role]:
-                    watch[role].append(var)
-            read = {r: inst[r].real_buffer(feeds[r] + watch[r]) for r in ROLES}
-            dst = {"plant": "controller", "controller": "plant"}
-            # The destination buffer shares the source's value array (the first len(feeds) values).
-            write = {}
-            for src in ROLES:
-                names = feeds[src]
-                vrs = (fmi2ValueReference * len(names))(*[self.models[dst[src]].vars[n].valueReference for n in names])
-                write[src] = (vrs, read[src][1], None)
-            index = {r: {n: i for i, n in enumerate(feeds[r] + watch[r])} for r in ROLES}
-            ext_buf = {r: inst[r].real_buffer([n for rr, n, _ in externals if rr == r]) for r in ROLES}
-            ext_fun = {r: [f for rr, _, f in externals if rr == r] for r in ROLES}
-            dist_buf = P.real_buffer(list(disturbance_inputs)) if disturbance is not None else None
-            # Record sources: (role, index into the read buffer, or None: read by name, e.g. inputs).
-            rec_src = []
-            for role, var in resolved:
-                rec_src.append((role, index[role].get(var), var))
-            checks = []
-            for (role, var), key in zip(bound_resolved, bound_keys):
-                b = bounds[key]
-                lo, hi = (-abs(b), abs(b)) if np.isscalar(b) else (float(b[0]), float(b[1]))
-                checks.append((role, index[role].get(var), var, lo, hi))
-
-            phase = "setup"
-            for role in ROLES:
-                current = role
-                inst[role].call(inst[role].fmu.setupExperiment, tolerance=tolerance, startTime=start_time, stopTime=stop_time)
-                for name, value in (start_values.get(role) or {}).items():
-                    inst[role].set_start(name, value)
-
-            def exchange(tk, check=True):
-                nonlocal current
-                current = "plant"
-                y = P.get_real(read["plant"])
-                if check:
-                    _check_finite(y, feeds["plant"] + watch["plant"], "plant", tk)
-                current = "controller"
-                C.set_real(write["plant"])
-                for n in other["plant"]:
-                    C.set_start(n, P.get_value(n))
-                if ext_fun["controller"]:
-                    ext_buf["controller"][2][:] = [f(tk) for f in ext_fun["controller"]]
-                    C.set_real(ext_buf["controller"])
-                u = C.get_real(read["controller"])
-                if check:
-                    _check_finite(u, feeds["controller"] + watch["controller"], "controller", tk)
-                current = "plant"
-                P.set_real(write["controller"])
-                for n in other["controller"]:
-                    P.set_start(n, C.get_value(n))
-                if dist_buf is not None:
-                    dist_buf[2][:] = disturbance(tk)
-                    P.set_real(dist_buf)
-                if ext_fun["plant"]:
-                    ext_buf["plant"][2][:] = [f(tk) for f in ext_fun["plant"]]
-                    P.set_real(ext_buf["plant"])
-                for role, i, var, lo, hi in checks:
-                    x = read[role][2][i] if i is not None else inst[role].get_value(var)
-                    if not lo <= x <= hi:
-                        raise _Stop(Outcome("bound", tk, role, None, var, f"{var} = {x:.6g} outside [{lo:g}, {hi:g}]"))
-
-            def store(tk):
-                nonlocal rec_i
-                data["time"][rec_i] = tk
-                for key, (role, i, var) in zip(record_keys, rec_src):
-                    data[key][rec_i] = read[role][2][i] if i is not None else inst[role].get_value(var)
-                rec_i += 1
-
-            # Initialisation: exchange the start values in initialisation mode, so that a
-            # controller sees the plant's initial state before exitInitializationMode.
-            phase = "initialization"
-            for role in ROLES:
-                current = role
-                inst[role].call(inst[role].fmu.enterInitializationMode)
-            exchange(start_time, check=False)
-            for role in ROLES:
-                current = role
-                inst[role].call(inst[role].fmu.exitInitializationMode)
-
-            phase = "step"
-            for k in range(n_steps + 1):
-                t = start_time + k * step
-                exchange(t)
-                if k % decimate == 0 or k == n_steps:
-                    store(t)
-                if k == n_steps:
-                    break
-                for role in ("plant", "controller"):
-                    current = role
-                    inst[role].call(inst[role].fmu.doStep, t, step)
+            run.instantiate(session, logging_on)
+            run.setup(tolerance, start_time, stop_time, start_values)
+            run.initialize(start_time)
+            run.simulate(start_time, step, n_steps, decimate)
         except _Stop as stop:
             outcome = stop.outcome
         except FMICallException as e:
-            status = STATUS_LABELS[e.status] if 0 <= e.status < len(STATUS_LABELS) else str(e.status)
-            role = current
-            lines = logger.of(role) if role else logger.lines
-            message = next((line.message for line in reversed(lines) if line.status != "ok"), lines[-1].message if lines else "")
-            variable = self.models[role].variable_in(message) if role and message else None
-            outcome = Outcome(status, t if phase == "step" else start_time, role, e.function, variable,
-                              message or str(e), lines)
-            if phase != "step":
-                outcome.message = f"during {phase}: {outcome.message}"
+            outcome = run.failure(e, start_time)
         finally:
             if session is None:
-                for role, i in inst.items():
+                for i in run.inst.values():
                     i.free(terminate=outcome.status not in ("error", "fatal"))
                 logger.close()
             else:
-                session._end(outcome, phase)
+                session._end(outcome, run.phase)
         if outcome.fmu and not outcome.log:
             outcome.log = logger.of(outcome.fmu)
-        data = {key: v[:rec_i] for key, v in data.items()}
-        steps = k if phase == "step" else 0
-        return Result(data=data, outcome=outcome, wired=list(self.wired), unwired=unwired, steps=steps,
-                      step_size=step, wall_time=time.perf_counter() - wall0,
-                      fmu_time={r: i.elapsed for r, i in inst.items()}, log=logger.lines)
+        return Result(data=run.recording(), outcome=outcome, wired=list(self.wired), unwired=unwired,
+                      steps=run.steps if run.phase == "step" else 0, step_size=step,
+                      wall_time=time.perf_counter() - wall0, fmu_time={r: i.elapsed for r, i in run.inst.items()},
+                      log=logger.lines)
+
+    def _feeds(self, disturbance, disturbance_inputs, signals):
+        """The external signals into unwired inputs: {role: [(input names, t -> values)]}."""
+        feeds = {r: [] for r in ROLES}
+        if disturbance is not None:
+            missing = [n for n in disturbance_inputs if n not in self.models["plant"].inputs]
+            if missing:
+                raise KeyError(f"the plant has no inputs {missing} for the disturbance")
+            feeds["plant"].append((list(disturbance_inputs), disturbance))
+        by_role = {r: [] for r in ROLES}
+        for key, f in (signals or {}).items():
+            role, name = self.resolve(key)
+            if name not in self.models[role].inputs:
+                raise KeyError(f"{role}.{name} is not an input")
+            by_role[role].append((name, f))
+        for role, pairs in by_role.items():
+            if pairs:
+                fs = [f for _, f in pairs]
+                feeds[role].append(([n for n, _ in pairs], lambda t, fs=fs: [f(t) for f in fs]))
+        return feeds
+
+    def _unwired(self, feeds):
+        """The inputs neither the wiring nor an external signal feeds (warned about)."""
+        fed = {(r, n) for r, fs in feeds.items() for names, _ in fs for n in names}
+        unwired = {r: [n for n in names if (r, n) not in fed] for r, names in self.unwired_by_wiring.items()}
+        for role, names in unwired.items():
+            if names:
+                self._warn(f"cosim: warning: {role} inputs left unwired (at their start values): {', '.join(names)}")
+        return unwired
+
+
+OTHER = {"plant": "controller", "controller": "plant"}
+
+
+class _Run:
+    """One co-simulation of a Master's pair: the instances, the exchange buffers and the
+    recording. `Master._run` calls, in order: instantiate, setup, initialize, simulate."""
+
+    def __init__(self, master: Master, feeds, record, bounds, n_steps, decimate):
+        self.master = master
+        self.models = master.models
+        self.logger: _Logger | None = None  # set by Master._run
+        self.feeds = feeds
+        self.record_keys = list(dict.fromkeys(record))
+        self.recorded = [master.resolve(k) for k in self.record_keys]
+        self.bounds = [(master.resolve(k), bound) for k, bound in (bounds or {}).items()]
+        n_rec = n_steps // decimate + 1 + (1 if n_steps % decimate else 0)
+        self.data = {k: np.full(n_rec, np.nan) for k in ["time", *self.record_keys]}
+        self.rows = 0
+        self.inst: dict[str, _Instance] = {}
+        self.phase = "instantiate"
+        self.current = None  # role whose call is in progress, for error attribution
+        self.t = 0.0
+        self.steps = 0
+
+    def call(self, role, f, *args, **kw):
+        self.current = role
+        return self.inst[role].call(f, *args, **kw)
+
+    def instantiate(self, session, logging_on):
+        for role in ROLES:
+            self.current = role
+            if session is None:
+                self.inst[role] = _Instance(self.models[role], self.logger, logging_on)
+            else:
+                self.inst[role] = session._acquire(role, logging_on)
+
+    def setup(self, tolerance, start_time, stop_time, start_values):
+        """Exchange buffers, then fmi2SetupExperiment and the start values."""
+        wired = self.master.wired
+        # Per FMU: the Real outputs it feeds (read in one call, with the watched values after them).
+        self.sends = {r: [n for s, _, n in wired if s == r and self.models[r].vars[n].type == "Real"] for r in ROLES}
+        self.sends_other = {r: [n for s, _, n in wired if s == r and self.models[r].vars[n].type != "Real"]
+                            for r in ROLES}
+        watch = {r: [] for r in ROLES}
+        for role, var in self.recorded + [rv for rv, _ in self.bounds]:
+            v = self.models[role].vars[var]
+            # Inputs are read by name after they are set; everything else with the outputs.
+            if v.type == "Real" and v.causality != "input" and var not in self.sends[role] + watch[role]:
+                watch[role].append(var)
+        self.read_names = {r: self.sends[r] + watch[r] for r in ROLES}
+        self.read = {r: self.inst[r].real_buffer(self.read_names[r]) for r in ROLES}
+        self.index = {r: {n: i for i, n in enumerate(self.read_names[r])} for r in ROLES}
+        # The receiver's buffer shares the sender's value array (the first len(sends) values).
+        self.write = {}
+        for src in ROLES:
+            vars_dst = self.models[OTHER[src]].vars
+            vrs = (fmi2ValueReference * len(self.sends[src]))(*[vars_dst[n].valueReference for n in self.sends[src]])
+            self.write[src] = (vrs, self.read[src][1], None)
+        self.feed_buffers = {r: [(self.inst[r].real_buffer(names), f) for names, f in self.feeds[r]] for r in ROLES}
+        self.checks = []
+        for (role, var), b in self.bounds:
+            lo, hi = (-abs(b), abs(b)) if np.isscalar(b) else (float(b[0]), float(b[1]))
+            self.checks.append((role, self.index[role].get(var), var, lo, hi))
+        self.phase = "setup"
+        for role in ROLES:
+            self.call(role, self.inst[role].fmu.setupExperiment, tolerance=tolerance, startTime=start_time,
+                      stopTime=stop_time)
+            for name, value in (start_values.get(role) or {}).items():
+                self.inst[role].set_start(name, value)
+
+    def send(self, src, t, check):
+        """`src`'s outputs into the other FMU's inputs of the same names, then that FMU's
+        external signals."""
+        self.current = src
+        values = self.inst[src].get_real(self.read[src])
+        if check:
+            _check_finite(values, self.read_names[src], src, t)
+        dst = OTHER[src]
+        self.current = dst
+        receiver = self.inst[dst]
+        receiver.set_real(self.write[src])
+        for n in self.sends_other[src]:
+            receiver.set_start(n, self.inst[src].get_value(n))
+        for buf, f in self.feed_buffers[dst]:
+            buf[2][:] = f(t)
+            receiver.set_real(buf)
+
+    def exchange(self, t, check=True):
+        """plant -> controller (which may have direct feedthrough), controller -> plant, bounds."""
+        self.send("plant", t, check)
+        self.send("controller", t, check)
+        for role, i, var, lo, hi in self.checks:
+            x = self.value(role, i, var)
+            if not lo <= x <= hi:
+                raise _Stop(Outcome("bound", t, role, None, var, f"{var} = {x:.6g} outside [{lo:g}, {hi:g}]"))
+
+    def value(self, role, index, var):
+        return self.read[role][2][index] if index is not None else self.inst[role].get_value(var)
+
+    def store(self, t):
+        self.data["time"][self.rows] = t
+        for key, (role, var) in zip(self.record_keys, self.recorded):
+            self.data[key][self.rows] = self.value(role, self.index[role].get(var), var)
+        self.rows += 1
+
+    def initialize(self, start_time):
+        """Exchange the start values in Initialization Mode, so that a controller sees the
+        plant's initial state before fmi2ExitInitializationMode."""
+        self.phase = "initialization"
+        self.t = start_time
+        for role in ROLES:
+            self.call(role, self.inst[role].fmu.enterInitializationMode)
+        self.exchange(start_time, check=False)
+        for role in ROLES:
+            self.call(role, self.inst[role].fmu.exitInitializationMode)
+
+    def simulate(self, start_time, step, n_steps, decimate):
+        """At each communication point: exchange, record, then fmi2DoStep both."""
+        self.phase = "step"
+        for k in range(n_steps + 1):
+            self.steps = k
+            self.t = start_time + k * step
+            self.exchange(self.t)
+            if k % decimate == 0 or k == n_steps:
+                self.store(self.t)
+            if k == n_steps:
+                break
+            for role in ROLES:
+                self.call(role, self.inst[role].fmu.doStep, self.t, step)
+
+    def failure(self, e: FMICallException, start_time) -> Outcome:
+        """The outcome of an FMI call that failed, with the failing FMU's last log message."""
+        status = STATUS_LABELS[e.status] if 0 <= e.status < len(STATUS_LABELS) else str(e.status)
+        role = self.current
+        lines = self.logger.of(role) if role else self.logger.lines
+        message = next((line.message for line in reversed(lines) if line.status != "ok"),
+                       lines[-1].message if lines else "")
+        variable = self.models[role].variable_in(message) if role and message else None
+        outcome = Outcome(status, self.t if self.phase == "step" else start_time, role, e.function, variable,
+                          message or str(e), lines)
+        if self.phase != "step":
+            outcome.message = f"during {self.phase}: {outcome.message}"
+        return outcome
+
+    def recording(self):
+        return {key: v[:self.rows] for key, v in self.data.items()}
 
 
 def _check_finite(values, names, role, t):
