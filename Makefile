@@ -4,7 +4,7 @@ PYTHON ?= python3
 PY      = $(VENV)/bin/python
 CARGO  ?= cargo
 
-.PHONY: demo test setup tools fmus rust-test pytest bench figures sweep clean memcheck fuzz fuzz-ci fuzz-build
+.PHONY: demo test setup tools fmus rust-test pytest bench figures sweep clean memcheck fuzz fuzz-ci fuzz-build lint
 
 ## tools: importers the tests run that are not Python packages: the Rust fmi-sim
 ## (tests/test_fmi_sim.py), installed into .tools/ (a few minutes' build, once)
@@ -50,6 +50,16 @@ pytest: setup fmus tools
 
 ## test: every test
 test: rust-test pytest
+
+## lint: the quality gate .ci/run applies: rustfmt (both workspaces), clippy with warnings as
+## errors, rustdoc without warnings, ruff's lint and format check of the Python code
+lint: setup
+	$(CARGO) fmt --all --check
+	cd fuzz && $(CARGO) fmt --check
+	$(CARGO) clippy --workspace --all-targets --quiet -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --workspace --quiet
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
 
 ## sweep: Monte Carlo robustness study of the closed loop on Dask (IFSM; the controller's
 ## nominal_* within +-20 %, disturbances 0-5 N.m on d0..d2): out/sweep/sweep.csv, sweep.png,

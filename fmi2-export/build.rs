@@ -28,7 +28,8 @@ fn link_arg(script: &Path) -> String {
     );
     if !elf {
         println!(
-            "cargo::warning=fmi2-export: no symbol-export restriction for {target}; the FMU may export extra symbols"
+            "cargo::warning=fmi2-export: no symbol-export restriction for {target}; the FMU may \
+                export extra symbols"
         );
         return String::new();
     }
@@ -46,7 +47,8 @@ fn link_arg(script: &Path) -> String {
         format!("-Wl,--version-script={}", script.display())
     } else {
         println!(
-            "cargo::warning=fmi2-export: linker is not rust-lld; using -Wl,--exclude-libs=ALL (callback_log of fmi-sys may still be exported under LTO)"
+            "cargo::warning=fmi2-export: linker is not rust-lld; using -Wl,--exclude-libs=ALL \
+                (callback_log of fmi-sys may still be exported under LTO)"
         );
         "-Wl,--exclude-libs=ALL".to_owned()
     }

@@ -4,16 +4,17 @@ import subprocess
 
 import numpy as np
 import pytest
-from scipy.linalg import solve_continuous_are
-
 from conftest import ROOT
+from scipy.linalg import solve_continuous_are
 
 BIN = ROOT / "target" / "release" / "flexrobot-care"
 
 
 @pytest.fixture(scope="module")
 def care():
-    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "flexrobot", "--bin", "flexrobot-care"], cwd=ROOT, check=True)
+    subprocess.run(
+        ["cargo", "build", "--release", "--quiet", "-p", "flexrobot", "--bin", "flexrobot-care"], cwd=ROOT, check=True
+    )
     return str(BIN)
 
 
@@ -21,7 +22,9 @@ def residual(a, b, q, r, p):
     """Relative residual of AᵀP + PA − PBR⁻¹BᵀP + Q = 0."""
     quad = p @ b @ np.linalg.solve(r, b.T) @ p
     res = a.T @ p + p @ a - quad + q
-    return np.linalg.norm(res) / (np.linalg.norm(a.T @ p) + np.linalg.norm(p @ a) + np.linalg.norm(quad) + np.linalg.norm(q))
+    return np.linalg.norm(res) / (
+        np.linalg.norm(a.T @ p) + np.linalg.norm(p @ a) + np.linalg.norm(quad) + np.linalg.norm(q)
+    )
 
 
 def parse(lines, r, c):
@@ -42,10 +45,18 @@ def test_actual_slow_and_fast_designs_match_scipy(care):
     while lines:
         names.append(lines.pop(0))
         n, m = map(int, lines.pop(0).split())
-        a, b, q, r, p = parse(lines, n, n), parse(lines, n, m), parse(lines, n, n), parse(lines, m, m), parse(lines, n, n)
+        a, b, q, r, p = (
+            parse(lines, n, n),
+            parse(lines, n, m),
+            parse(lines, n, n),
+            parse(lines, m, m),
+            parse(lines, n, n),
+        )
         p_ref = solve_continuous_are(a, b, q, r)
-        print(f"{names[-1]}: n={n} residual ours {residual(a, b, q, r, p):.1e}, scipy {residual(a, b, q, r, p_ref):.1e}, "
-              f"|P - P_scipy|/|P_scipy| = {np.linalg.norm(p - p_ref) / np.linalg.norm(p_ref):.1e}")
+        print(
+            f"{names[-1]}: n={n} residual ours {residual(a, b, q, r, p):.1e}, scipy {residual(a, b, q, r, p_ref):.1e}, "
+            f"|P - P_scipy|/|P_scipy| = {np.linalg.norm(p - p_ref) / np.linalg.norm(p_ref):.1e}"
+        )
         assert residual(a, b, q, r, p) <= 1e-9
         assert np.linalg.norm(p - p_ref) <= 1e-8 * np.linalg.norm(p_ref)
         k = np.linalg.solve(r, b.T @ p)

@@ -16,7 +16,6 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
-
 from spacerobot.cosim import Master
 from spacerobot.plant import STATES
 
@@ -43,6 +42,7 @@ def run(master, **controller):
 
 # ------------------------------------------------------------------ the controller FMU alone
 
+
 def test_fmpy_validate_reports_nothing(controller_fmu):
     assert validate_fmu(controller_fmu) == []
     fmpy = Path(sys.executable).with_name("fmpy")
@@ -64,7 +64,12 @@ def test_interface_is_the_plants_by_name(plant_fmu, controller_fmu):
         v = ctl[f"nominal_{name}"]
         assert v.causality == "parameter" and float(v.start) == float(plant[name].start), name
     assert ctl["T_fixed"].causality == "calculatedParameter"
-    assert [(i.name, int(i.value)) for i in ctl["mode"].declaredType.items] == [("IFSM", 1), ("IFSM_NV", 2), ("ISM", 3), ("ISM_NV", 4)]
+    assert [(i.name, int(i.value)) for i in ctl["mode"].declaredType.items] == [
+        ("IFSM", 1),
+        ("IFSM_NV", 2),
+        ("ISM", 3),
+        ("ISM_NV", 4),
+    ]
     # Direct feedthrough is declared: tau0 depends on the measured q0.
     deps = {u.variable.name: [d.name for d in u.dependencies or []] for u in md.outputs}
     assert "q0" in deps["tau0"] and "delta11" in deps["tau_m1"]
@@ -72,8 +77,9 @@ def test_interface_is_the_plants_by_name(plant_fmu, controller_fmu):
 
 def instantiate(fmu, name="controller"):
     md = read_model_description(fmu)
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu), modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName=name)
+    slave = FMU2Slave(
+        guid=md.guid, unzipDirectory=extract(fmu), modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name
+    )
     slave.instantiate()
     return slave, {v.name: v for v in md.modelVariables}
 
@@ -159,19 +165,26 @@ def test_master_reports_a_bad_parameter_as_an_outcome(master, values, name):
 
 # ------------------------------------------------------------------ the master
 
+
 def test_master_wires_everything_by_name(plant_fmu, controller_fmu, capsys):
     with Master(plant_fmu, controller_fmu) as m:
         assert m.unwired_by_wiring == {"plant": ["d0", "d1", "d2"], "controller": REF_INPUTS}
         wired = {(s, d, n) for s, d, n in m.wired}
-        assert wired == {("plant", "controller", n) for n in STATES} | {("controller", "plant", n) for n in ["tau0", "tau_m1", "tau_m2"]}
+        assert wired == {("plant", "controller", n) for n in STATES} | {
+            ("controller", "plant", n) for n in ["tau0", "tau_m1", "tau_m2"]
+        }
         assert m.unit_mismatch == []
         capsys.readouterr()
         r = m.run(stop_time=0.01, step=1e-3, record=["q0", "plant.d0"])
         assert r.unwired == {"plant": ["d0", "d1", "d2"], "controller": REF_INPUTS}
         out = capsys.readouterr().out
         assert "plant inputs left unwired" in out and "ref_q0_ddot" in out
-        r = m.run(stop_time=0.01, step=1e-3, disturbance=lambda t: (5.0 + t, -5.0, 1.0),
-                  record=["plant.d0", "plant.d1", "tau0", "plant.tau0"])
+        r = m.run(
+            stop_time=0.01,
+            step=1e-3,
+            disturbance=lambda t: (5.0 + t, -5.0, 1.0),
+            record=["plant.d0", "plant.d1", "tau0", "plant.tau0"],
+        )
         assert r.unwired["plant"] == []
         assert len(r.time) == 11 and r.time[-1] == pytest.approx(0.01)
         # Recorded inputs are the values applied over the step that starts at t (no lag).
@@ -184,8 +197,21 @@ def test_cli_runs(plant_fmu, controller_fmu):
     script = Path(sys.executable).with_name("spacerobot-cosim")  # the console script of `make setup`
     done = subprocess.run([str(script), "--help"], capture_output=True, text=True)
     assert done.returncode == 0 and "wires" in done.stdout.lower()
-    done = subprocess.run([str(script), plant_fmu, controller_fmu, "--stop", "0.1", "--set",
-                           "controller.mode=ISM", "--record", "q0,tau0"], capture_output=True, text=True)
+    done = subprocess.run(
+        [
+            str(script),
+            plant_fmu,
+            controller_fmu,
+            "--stop",
+            "0.1",
+            "--set",
+            "controller.mode=ISM",
+            "--record",
+            "q0,tau0",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert done.returncode == 0, done.stdout + done.stderr
     assert "ok; 100 steps" in done.stdout
 
@@ -198,6 +224,7 @@ def test_master_reports_a_user_bound(master):
 
 
 # ------------------------------------------------------------------ the paper's scenarios
+
 
 def test_ifsm_tracks_and_bounds_the_base_vibration(master):
     """IFSM: |e_i| < 0.0199 rad for t >= 5.6 s (the paper's claim) and |q_b| <= 0.016 m.
@@ -260,10 +287,14 @@ def test_ifsm_tracks_with_model_uncertainty(master, nominal):
     assert max(late_error(r)) < THRESHOLD, late_error(r)
 
 
-@pytest.mark.xfail(strict=True, reason="a controller model with EI2 20 % stiffer than the plant's diverges "
-                                       "at t ≈ 6.7-6.8 s (docs/RESULTS.md): remove this mark when fixed")
-@pytest.mark.parametrize("nominal", [{"nominal_EI1": 120.0, "nominal_EI2": 120.0}, {"nominal_EI2": 120.0}],
-                         ids=["EIx1.2", "EI2x1.2"])
+@pytest.mark.xfail(
+    strict=True,
+    reason="a controller model with EI2 20 % stiffer than the plant's diverges "
+    "at t ≈ 6.7-6.8 s (docs/RESULTS.md): remove this mark when fixed",
+)
+@pytest.mark.parametrize(
+    "nominal", [{"nominal_EI1": 120.0, "nominal_EI2": 120.0}, {"nominal_EI2": 120.0}], ids=["EIx1.2", "EI2x1.2"]
+)
 def test_ifsm_tracks_with_a_stiffer_nominal_link_2(master, nominal):
     r = run(master, mode=1, **nominal)
     assert r.outcome.ok, r.outcome

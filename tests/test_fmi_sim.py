@@ -61,7 +61,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from spacerobot.plant import STATES, Slave, simulate
 
 H_CS = 1e-3
@@ -70,10 +69,12 @@ START = {"delta11": 0.01, "k_b": 400.0}
 
 
 def _install_hint():
-    return ("fmi-sim not found ($FMI_SIM, PATH, ~/.cargo/bin). Install it with\n"
-            "    cargo install fmi-sim --locked --version 0.7.0\n"
-            "(default features; 0.7.0 does not compile without `fmi3`; needs libclang-dev for bindgen)\n"
-            "or point FMI_SIM at the binary.")
+    return (
+        "fmi-sim not found ($FMI_SIM, PATH, ~/.cargo/bin). Install it with\n"
+        "    cargo install fmi-sim --locked --version 0.7.0\n"
+        "(default features; 0.7.0 does not compile without `fmi3`; needs libclang-dev for bindgen)\n"
+        "or point FMI_SIM at the binary."
+    )
 
 
 @functools.cache
@@ -81,8 +82,10 @@ def find_fmi_sim():
     if os.environ.get("FMI_SIM"):
         candidates = [os.environ["FMI_SIM"]]  # explicit: no fallback
     else:
-        candidates = [shutil.which("fmi-sim"),
-                      str(Path(os.environ.get("CARGO_HOME", Path.home() / ".cargo")) / "bin" / "fmi-sim")]
+        candidates = [
+            shutil.which("fmi-sim"),
+            str(Path(os.environ.get("CARGO_HOME", Path.home() / ".cargo")) / "bin" / "fmi-sim"),
+        ]
     for c in candidates:
         if c and Path(c).is_file() and os.access(c, os.X_OK):
             # `--version` goes through clap's error path: exit code 1, "Error: fmi-sim X.Y.Z" on stderr
@@ -124,7 +127,9 @@ def run(fmi_sim, fmu, tmp_path, interface, stop, interval, start=None, inputs=No
         cmd += ["--tolerance", repr(tolerance)]
     for name, value in (start or {}).items():
         cmd += ["--init-values", f"{name}={value!r}"]
-    done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)  # stdout: a line per output row
+    done = subprocess.run(
+        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )  # stdout: a line per output row
     assert done.returncode == 0, f"{' '.join(cmd)}\n{done.stderr}"
     header = out.open().readline().strip().split(",")
     data = np.loadtxt(out, delimiter=",", skiprows=1)
@@ -188,9 +193,11 @@ def test_co_simulation_equals_our_master_and_fmpy(fmi_sim, plant_fmu, tmp_path):
     default_kb, _ = reference(plant_fmu, lambda t: CONSTANT, 0.5, start={"delta11": 0.01})
     d_kb = max(maxdiff(x[:501], default_kb))
 
-    print(f"CS 3 s @ 1 ms, rtol 1e-10: max |fmi-sim - our loop| states {d_ours:.1e}, energy {d_ours_e:.1e}; "
-          f"|fmi-sim - FMPy| positions {d_fmpy[0]:.1e}, velocities {d_fmpy[1]:.1e}, energy {d_fmpy_e:.1e}; "
-          f"k_b 400 vs default over 0.5 s: {d_kb:.1e}")
+    print(
+        f"CS 3 s @ 1 ms, rtol 1e-10: max |fmi-sim - our loop| states {d_ours:.1e}, energy {d_ours_e:.1e}; "
+        f"|fmi-sim - FMPy| positions {d_fmpy[0]:.1e}, velocities {d_fmpy[1]:.1e}, energy {d_fmpy_e:.1e}; "
+        f"k_b 400 vs default over 0.5 s: {d_kb:.1e}"
+    )
     assert d_ours <= 1e-12 and d_ours_e <= 1e-12
     assert max(d_fmpy) <= 1e-9 and d_fmpy_e <= 1e-9
     assert d_kb > 1e-3
@@ -204,8 +211,10 @@ def test_co_simulation_samples_and_holds_inputs(fmi_sim, plant_fmu, tmp_path):
     held, _ = reference(plant_fmu, lambda t: {"tau0": t, "tau_m1": -3.0 * t}, stop)
     mid, _ = reference(plant_fmu, lambda t: {"tau0": t + H_CS / 2, "tau_m1": -3.0 * (t + H_CS / 2)}, stop)
     d_held, d_mid = maxdiff(x, held), maxdiff(x, mid)
-    print(f"CS ramp: |fmi-sim - u(t_k) held| {max(d_held):.1e}; |fmi-sim - u(t_k + h/2) held| "
-          f"positions {d_mid[0]:.1e}, velocities {d_mid[1]:.1e}")
+    print(
+        f"CS ramp: |fmi-sim - u(t_k) held| {max(d_held):.1e}; |fmi-sim - u(t_k + h/2) held| "
+        f"positions {d_mid[0]:.1e}, velocities {d_mid[1]:.1e}"
+    )
     assert max(d_held) <= 1e-12
     assert d_mid[0] > 1e-4
 
@@ -226,11 +235,19 @@ def test_co_simulation_applies_an_input_step_one_step_late(fmi_sim, plant_fmu, t
     at_05, _ = reference(plant_fmu, switch_at(0.5), 1.0)
     at_0501, _ = reference(plant_fmu, switch_at(0.501), 1.0)
     signal = np.array([(0.0, 0.0), (0.5, 0.0), (0.5, 2.0), (1.0, 2.0)], dtype=[("time", float), ("tau_m1", float)])
-    fm = simulate_fmu(plant_fmu, stop_time=1.0, output_interval=H_CS, relative_tolerance=1e-10, input=signal, output=STATES)
+    fm = simulate_fmu(
+        plant_fmu, stop_time=1.0, output_interval=H_CS, relative_tolerance=1e-10, input=signal, output=STATES
+    )
     fx = np.array([fm[n] for n in STATES]).T
-    d = {"fmi-sim/0.501": max(maxdiff(x, at_0501)), "fmi-sim/0.5": max(maxdiff(x, at_05)),
-         "FMPy/0.5": max(maxdiff(fx, at_05)), "FMPy/0.501": max(maxdiff(fx, at_0501))}
-    print("CS input step at 0.5, max |run - our loop switching at t|: " + ", ".join(f"{k} {v:.1e}" for k, v in d.items()))
+    d = {
+        "fmi-sim/0.501": max(maxdiff(x, at_0501)),
+        "fmi-sim/0.5": max(maxdiff(x, at_05)),
+        "FMPy/0.5": max(maxdiff(fx, at_05)),
+        "FMPy/0.501": max(maxdiff(fx, at_0501)),
+    }
+    print(
+        "CS input step at 0.5, max |run - our loop switching at t|: " + ", ".join(f"{k} {v:.1e}" for k, v in d.items())
+    )
     assert d["fmi-sim/0.501"] <= 1e-12 and d["fmi-sim/0.5"] > 1e-2
     assert d["FMPy/0.5"] <= 1e-12 and d["FMPy/0.501"] > 1e-2
 
@@ -247,10 +264,12 @@ def test_model_exchange_euler_converges_to_co_simulation(fmi_sim, plant_fmu, tmp
     err = [maxdiff(xs[h], ref) for h in hs]  # (positions, velocities) per step
     rich = [maxdiff(2 * xs[b] - xs[a], ref) for a, b in zip(hs, hs[1:])]
     for i, kind in enumerate(("positions", "velocities")):
-        print(f"ME forward Euler vs CS (rtol 1e-12), 0.5 s, {kind}: "
-              + ", ".join(f"h={h:g}: {e[i]:.2e}" for h, e in zip(hs, err))
-              + f"; ratios {err[0][i] / err[1][i]:.2f}, {err[1][i] / err[2][i]:.2f}; "
-              f"Richardson {rich[0][i]:.2e}, {rich[1][i]:.2e} (ratio {rich[0][i] / rich[1][i]:.2f})")
+        print(
+            f"ME forward Euler vs CS (rtol 1e-12), 0.5 s, {kind}: "
+            + ", ".join(f"h={h:g}: {e[i]:.2e}" for h, e in zip(hs, err))
+            + f"; ratios {err[0][i] / err[1][i]:.2f}, {err[1][i] / err[2][i]:.2f}; "
+            f"Richardson {rich[0][i]:.2e}, {rich[1][i]:.2e} (ratio {rich[0][i] / rich[1][i]:.2f})"
+        )
     for a, b in zip(err, err[1:]):
         assert 1.9 <= a[0] / b[0] <= 2.1  # first order (measured 2.00, 2.00)
         assert 1.9 <= a[1] / b[1] <= 2.3  # the stiff modes' velocities approach it (2.16, 2.07)
@@ -271,6 +290,8 @@ def test_model_exchange_handles_the_input_step_as_an_event(fmi_sim, plant_fmu, t
         xs[h] = on_grid(t, x, H_CS, h, 1.0)
     refs = {ts: reference(plant_fmu, switch_at(ts), 1.0, tolerance=1e-12)[0] for ts in (0.5, 0.501)}
     rich = {ts: max(maxdiff(2 * xs[hs[1]] - xs[hs[0]], r)) for ts, r in refs.items()}
-    print(f"ME input step at 0.5, Richardson(h = 5e-5, 2.5e-5) vs CS switching at 0.5: {rich[0.5]:.1e}, "
-          f"at 0.501: {rich[0.501]:.1e}")
+    print(
+        f"ME input step at 0.5, Richardson(h = 5e-5, 2.5e-5) vs CS switching at 0.5: {rich[0.5]:.1e}, "
+        f"at 0.501: {rich[0.501]:.1e}"
+    )
     assert rich[0.5] <= 1e-4 and rich[0.501] > 1e-2

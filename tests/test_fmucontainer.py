@@ -62,16 +62,14 @@ import sys
 import zipfile
 from pathlib import Path
 
+import fmu_manipulation_toolbox
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
-
-import fmu_manipulation_toolbox
 from fmu_manipulation_toolbox.assembly import Assembly
-
 from spacerobot.cosim import Master, _Logger, wiring
 
 STEP = 1e-3  # s: the paper's communication step, the container's internal step
@@ -86,6 +84,7 @@ ISM = 3  # IfsmController's Mode enumeration: IFSM=1, IFSM_NV=2, ISM=3, ISM_NV=4
 
 
 # ---------------------------------------------------------------- helpers
+
 
 def links(plant, controller):
     """Container links [from_fmu, port, to_fmu, port] of our master's wiring (cosim.wiring);
@@ -127,8 +126,14 @@ def build(workdir: Path, desc: dict) -> Path:
 
 def simulate(container, stop=STOP, output_interval=STEP, start_values=None, output=RECORD, **kw):
     """FMPy on the container. output_interval IS FMPy's communication step for CS."""
-    r = simulate_fmu(str(container), stop_time=stop, output_interval=output_interval,
-                     start_values=start_values or {}, output=output, **kw)
+    r = simulate_fmu(
+        str(container),
+        stop_time=stop,
+        output_interval=output_interval,
+        start_values=start_values or {},
+        output=output,
+        **kw,
+    )
     return {n: np.asarray(r[n]) for n in r.dtype.names}
 
 
@@ -141,8 +146,9 @@ def master(plant, controller, stop=STOP, controller_start=None):
 
 def _slave(path, name):
     md = read_model_description(path)
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName=name)
+    fmu = FMU2Slave(
+        guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name
+    )
     fmu.instantiate()
     return md, fmu
 
@@ -220,6 +226,7 @@ def late_error(r, after=LATE):
 
 # ---------------------------------------------------------------- fixtures
 
+
 @pytest.fixture(scope="module")
 def work(tmp_path_factory, plant_fmu, controller_fmu):
     """A directory with copies of the two FMUs (the container tool reads them from there)."""
@@ -252,6 +259,7 @@ def master_run(plant_fmu, controller_fmu):
 
 # ---------------------------------------------------------------- tests
 
+
 def test_the_toolboxs_auto_link_is_our_masters_wiring(work, local, parallel):
     """The toolbox's own by-name linking (auto_link) builds exactly the container of our
     master's 23 explicit links: the two rules agree on these FMUs."""
@@ -271,7 +279,7 @@ def test_container_layout_and_binary(parallel):
         names = z.namelist()
         binary = z.read("binaries/linux64/Loop.so")
         embedded_md = z.read("resources/00/modelDescription.xml").decode()
-    lines = [l for l in txt.splitlines() if not l.startswith("#")]
+    lines = [line for line in txt.splitlines() if not line.startswith("#")]
     assert lines[0].split() == ["0", "0", "0"]  # <MT> <Profiling> <Sequential>
     assert float(lines[1]) == STEP
     assert lines[3].startswith("FlexibleSpaceRobot.fmu")
@@ -298,8 +306,12 @@ def test_cli_builds_the_same_container_from_csv(work, local, parallel):
     rows += [f"OUTPUT;{f};{n};;{n}" for f in (plant, controller) for n in outputs_of(str(work / f))]
     (work / "LoopCsv.csv").write_text("\n".join(rows) + "\n")
     tool = Path(sys.executable).parent / "fmucontainer"
-    proc = subprocess.run([str(tool), "-container", "LoopCsv.csv:0.001", "-fmu-directory", str(work),
-                           "-no-auto-link", "-auto-parameter"], capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        [str(tool), "-container", "LoopCsv.csv:0.001", "-fmu-directory", str(work), "-no-auto-link", "-auto-parameter"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     with zipfile.ZipFile(work / "LoopCsv.fmu") as a, zipfile.ZipFile(parallel) as b:
         assert a.read("resources/container.txt") == b.read("resources/container.txt")
@@ -351,8 +363,12 @@ def test_controller_first_fails_initialisation(work, local):
     callback after the call, and the next FMU that logs would crash the process."""
     bad = build(work, description(*local, "LoopCtrlFirst.fmu", order=("controller", "plant")))
     md = read_model_description(str(bad))
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(bad)), modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName="ctrl_first")
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=extract(str(bad)),
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="ctrl_first",
+    )
     log = _Logger()
     try:
         fmu.instantiate(callbacks=log.callbacks)
@@ -364,7 +380,9 @@ def test_controller_first_fails_initialisation(work, local):
     finally:
         log.close()
     errors = [line.message for line in log.lines if line.status == "error"]
-    assert any("IfsmController.fmu" in m and "LQR design failed" in m and "not stabilisable" in m for m in errors), errors
+    assert any("IfsmController.fmu" in m and "LQR design failed" in m and "not stabilisable" in m for m in errors), (
+        errors
+    )
     with pytest.raises(FMICallException, match="fmi2ExitInitializationMode"):
         emulate(*local, "jacobi", stop=0.01, controller_init_inputs=[0.0] * 20)
 
@@ -393,7 +411,7 @@ def test_fmpy_validate(work, local, parallel):
     links = ["flexiblespacerobot." + q for q in Q]
     a = simulate(clean, stop=1.0, output=links)
     b = simulate(parallel, stop=1.0, output=Q)
-    assert max_diff({q: a[l] for q, l in zip(Q, links)}, b) == 0.0
+    assert max_diff({q: a[link] for q, link in zip(Q, links)}, b) == 0.0
 
 
 def test_internal_step_is_a_fixed_grid(parallel, parallel_run):
@@ -404,5 +422,5 @@ def test_internal_step_is_a_fixed_grid(parallel, parallel_run):
     half = simulate(parallel, stop=0.01, output_interval=5e-4, output=Q)
     assert len(half["time"]) == 21
     for q in Q:
-        np.testing.assert_array_equal(half[q][0::2], parallel_run[q][:11])   # t = k ms
-        np.testing.assert_array_equal(half[q][1::2], parallel_run[q][:10])   # t = (k + 1/2) ms: held
+        np.testing.assert_array_equal(half[q][0::2], parallel_run[q][:11])  # t = k ms
+        np.testing.assert_array_equal(half[q][1::2], parallel_run[q][:10])  # t = (k + 1/2) ms: held

@@ -9,7 +9,6 @@ import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2Terminated
 from fmpy.validation import validate_fmu
-
 from spacerobot.plant import DEFLECTED, INPUTS, STATES, Slave, simulate
 
 TORQUES = {"tau0": 2.0, "tau_m1": 0.5, "tau_m2": -0.3, "d0": 0.1, "d1": 0.2, "d2": -0.1}
@@ -62,12 +61,22 @@ def test_co_simulation_equals_model_exchange_with_cvode(plant_fmu):
     assert np.max(np.abs(cs["q0"] - cs["q0"][0])) > 0.1  # the torques really move the robot
     diffs = {}
     for rtol in (1e-10, 1e-12):
-        me = simulate(plant_fmu, stop_time=2.0, step=1e-2, tolerance=rtol, start_values=DEFLECTED, inputs=TORQUES,
-                      fmi_type="ModelExchange", solver="CVode")
+        me = simulate(
+            plant_fmu,
+            stop_time=2.0,
+            step=1e-2,
+            tolerance=rtol,
+            start_values=DEFLECTED,
+            inputs=TORQUES,
+            fmi_type="ModelExchange",
+            solver="CVode",
+        )
         assert np.allclose(cs["time"], me["time"])
         diffs[rtol] = [max(np.max(np.abs(cs[n] - me[n])) for n in names) for names in (STATES[:10], STATES[10:])]
-    print(f"max |CS(1e-10) - ME(CVode)| over 2 s, positions / velocities: rtol 1e-10: {diffs[1e-10][0]:.2e} / "
-          f"{diffs[1e-10][1]:.2e}; rtol 1e-12: {diffs[1e-12][0]:.2e} / {diffs[1e-12][1]:.2e}")
+    print(
+        f"max |CS(1e-10) - ME(CVode)| over 2 s, positions / velocities: rtol 1e-10: {diffs[1e-10][0]:.2e} / "
+        f"{diffs[1e-10][1]:.2e}; rtol 1e-12: {diffs[1e-12][0]:.2e} / {diffs[1e-12][1]:.2e}"
+    )
     assert diffs[1e-10][0] <= 1e-6 and diffs[1e-10][1] <= 1e-5
     assert max(diffs[1e-12]) <= 1e-6
 
@@ -76,8 +85,11 @@ def test_constant_torques_power_balance(plant_fmu):
     from scipy.integrate import simpson
 
     r = simulate(plant_fmu, stop_time=2.0, step=1e-3, tolerance=1e-10, start_values=DEFLECTED, inputs=TORQUES)
-    power = (TORQUES["tau0"] + TORQUES["d0"]) * r["q0_dot"] + (TORQUES["tau_m1"] + TORQUES["d1"]) * r["qm1_dot"] \
+    power = (
+        (TORQUES["tau0"] + TORQUES["d0"]) * r["q0_dot"]
+        + (TORQUES["tau_m1"] + TORQUES["d1"]) * r["qm1_dot"]
         + (TORQUES["tau_m2"] + TORQUES["d2"]) * r["qm2_dot"]
+    )
     work = simpson(power, x=r["time"])
     de = r["energy"][-1] - r["energy"][0]
     print(f"2 s constant torques: dE = {de:.9f} J, work = {work:.9f} J")

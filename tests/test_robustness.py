@@ -25,7 +25,6 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2Terminated
-
 from spacerobot.cosim import ROLES, STATUS_LABELS, Master
 from spacerobot.plant import DEFLECTED, Slave
 
@@ -42,6 +41,7 @@ def master(plant_fmu, controller_fmu):
 
 
 # ------------------------------------------------------------------ helpers
+
 
 def outputs_of(slave):
     return [v.name for v in slave.md.modelVariables if v.causality == "output"]
@@ -180,13 +180,16 @@ def note(capsys, text):
 
 def run_child(snippet, **values):
     """Runs `snippet` (formatted with repr'd `values`) in a fresh Python process with tests/ on the path."""
-    code = f"import sys\nsys.path.insert(0, {str(TESTS)!r})\n" + snippet.format(**{k: repr(v) for k, v in values.items()})
+    code = f"import sys\nsys.path.insert(0, {str(TESTS)!r})\n" + snippet.format(
+        **{k: repr(v) for k, v in values.items()}
+    )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stdout + done.stderr
     return np.load(values["out"])
 
 
 # ------------------------------------------------------------------ 1. physical faults
+
 
 def test_diverging_closed_loop_is_discarded_by_the_plant_naming_the_variable(master, capsys):
     """IFSM_NV (no vibration suppression) drives link 2 out of the beam model's domain."""
@@ -197,7 +200,10 @@ def test_diverging_closed_loop_is_discarded_by_the_plant_naming_the_variable(mas
     k_fail = len(rows) - 1
     status = STATUS_LABELS[e.value.status]
     lines = log_lines(capsys, status.upper())
-    note(capsys, f"IFSM_NV: fmi2{status.capitalize()} from the {loop.failed} at step {k_fail} (t = {k_fail * H:.3f} s): {lines}")
+    note(
+        capsys,
+        f"IFSM_NV: fmi2{status.capitalize()} from the {loop.failed} at step {k_fail} (t = {k_fail * H:.3f} s): {lines}",
+    )
     assert loop.failed == "plant" and e.value.function == "fmi2DoStep" and status in ("discard", "error")
     assert 0 < k_fail < 10_000
     assert len(lines) == 1 and "fmi2DoStep" in lines[0]
@@ -256,6 +262,7 @@ def test_integrator_trouble_is_a_discard_with_a_message_never_nan(master, capsys
 
 # ------------------------------------------------------------------ 2. FMU state
 
+
 def check_blob(blob, model_identifier, guid):
     """The serialised form starts with a magic, a format version and the model identity."""
     assert blob[:8] == b"RSFMI2ST", blob[:16]
@@ -281,7 +288,7 @@ def test_plant_state_get_set_serialise_and_another_process_are_bit_identical(mas
     full = trajectory(uninterrupted, 0, k0 + n)
     release(uninterrupted)
     s = plant_alone(master, "a")
-    assert np.array_equal(trajectory(s, 0, k0), full[:k0 + 1])
+    assert np.array_equal(trajectory(s, 0, k0), full[: k0 + 1])
     state = s.fmu.getFMUstate()
     blob = s.fmu.serializeFMUstate(state)
     check_blob(blob, s.md.coSimulation.modelIdentifier, s.md.guid)
@@ -306,11 +313,20 @@ def test_plant_state_get_set_serialise_and_another_process_are_bit_identical(mas
     # Another process.
     path = tmp_path / "plant.state"
     path.write_bytes(blob)
-    child = run_child(PLANT_CHILD, fmu=master.models["plant"].path, unzipdir=str(tmp_path / "child"), blob=str(path),
-                      out=str(tmp_path / "plant.npy"), k0=k0, n=n)
+    child = run_child(
+        PLANT_CHILD,
+        fmu=master.models["plant"].path,
+        unzipdir=str(tmp_path / "child"),
+        blob=str(path),
+        out=str(tmp_path / "plant.npy"),
+        k0=k0,
+        n=n,
+    )
     assert np.array_equal(child, reference)
-    print(f"plant: serialised state {len(blob)} bytes; {n} steps after it bit-identical in place, in another "
-          f"instance and in another process")
+    print(
+        f"plant: serialised state {len(blob)} bytes; {n} steps after it bit-identical in place, in another "
+        f"instance and in another process"
+    )
 
 
 LOOP_CHILD = """
@@ -332,7 +348,7 @@ def test_controller_state_in_the_closed_loop_is_bit_identical_everywhere(master,
     reference_full = full.run(0, k0 + n)
     full.free()
     loop = Loop(master).init()
-    assert np.array_equal(loop.run(0, k0), reference_full[:k0 + 1])
+    assert np.array_equal(loop.run(0, k0), reference_full[: k0 + 1])
     states = loop.get_states()
     blobs = {r: loop.s[r].fmu.serializeFMUstate(states[r]) for r in ROLES}
     for r in ROLES:
@@ -352,11 +368,20 @@ def test_controller_state_in_the_closed_loop_is_bit_identical_everywhere(master,
     for r in ROLES:
         paths[r] = str(tmp_path / f"{r}.state")
         Path(paths[r]).write_bytes(blobs[r])
-    child = run_child(LOOP_CHILD, plant=master.models["plant"].path, controller=master.models["controller"].path,
-                      blobs=paths, out=str(tmp_path / "loop.npy"), k0=k0, n=n)
+    child = run_child(
+        LOOP_CHILD,
+        plant=master.models["plant"].path,
+        controller=master.models["controller"].path,
+        blobs=paths,
+        out=str(tmp_path / "loop.npy"),
+        k0=k0,
+        n=n,
+    )
     assert np.array_equal(child, reference)
-    print(f"closed loop: serialised states {len(blobs['plant'])} bytes (plant), {len(blobs['controller'])} bytes "
-          f"(controller); {n} steps after them bit-identical in place, in another pair and in another process")
+    print(
+        f"closed loop: serialised states {len(blobs['plant'])} bytes (plant), {len(blobs['controller'])} bytes "
+        f"(controller); {n} steps after them bit-identical in place, in another pair and in another process"
+    )
 
 
 @pytest.fixture(scope="module")
@@ -371,13 +396,13 @@ def blobs(master):
 
 def flip_middle(b):
     i = len(b) // 2
-    return b[:i] + bytes([b[i] ^ 0x01]) + b[i + 1:]
+    return b[:i] + bytes([b[i] ^ 0x01]) + b[i + 1 :]
 
 
 BAD_BLOBS = {
     # kind: (the bad blob from this FMU's and the other FMU's good blob, what the log line must say)
     "truncated": (lambda own, foreign: own[:-1], "truncated"),
-    "half": (lambda own, foreign: own[:len(own) // 2], "truncated"),
+    "half": (lambda own, foreign: own[: len(own) // 2], "truncated"),
     "corrupted": (lambda own, foreign: flip_middle(own), "checksum"),
     "foreign": (lambda own, foreign: foreign, "belongs to model"),
     "future version": (lambda own, foreign: own[:8] + (2).to_bytes(4, "little") + own[12:], "format version 2"),
@@ -449,6 +474,7 @@ def test_reset_and_reinitialise_reproduce_the_run_for_both_fmus(master):
 
 # ------------------------------------------------------------------ 3. many instances in threads
 
+
 def threaded_and_serial(job, n=N_THREADS):
     """job(i, ready) for i < n: in n threads, where ready() holds each thread until all n have
     instantiated and initialised (so n instances exist at once), then one by one (ready() returns at
@@ -497,27 +523,33 @@ def test_64_plant_instances_in_64_threads_equal_serial_runs(master):
         return tr
 
     threaded, serial, (wt, ws), concurrent = threaded_and_serial(job)
-    print(f"{N_THREADS} plant instances x 500 steps: threads {wt:.2f} s, serial {ws:.2f} s; "
-          f"at most {concurrent} threads stepping at the same time")
+    print(
+        f"{N_THREADS} plant instances x 500 steps: threads {wt:.2f} s, serial {ws:.2f} s; "
+        f"at most {concurrent} threads stepping at the same time"
+    )
     check_same(threaded, serial, concurrent)
 
 
 def test_64_closed_loops_in_64_threads_equal_serial_runs(master):
     def job(i, ready):
-        loop = Loop(master, plant_start={"delta11": 0.0005 * i, "q0": 0.5 + 0.002 * i},
-                    names=(f"plant{i}", f"controller{i}")).init()
+        loop = Loop(
+            master, plant_start={"delta11": 0.0005 * i, "q0": 0.5 + 0.002 * i}, names=(f"plant{i}", f"controller{i}")
+        ).init()
         ready()
         rows = loop.run(0, 300)
         loop.free()
         return rows
 
     threaded, serial, (wt, ws), concurrent = threaded_and_serial(job)
-    print(f"{N_THREADS} closed loops (plant + controller) x 300 steps: threads {wt:.2f} s, serial {ws:.2f} s; "
-          f"at most {concurrent} loops stepping at the same time")
+    print(
+        f"{N_THREADS} closed loops (plant + controller) x 300 steps: threads {wt:.2f} s, serial {ws:.2f} s; "
+        f"at most {concurrent} loops stepping at the same time"
+    )
     check_same(threaded, serial, concurrent)
 
 
 # ------------------------------------------------------------------ 4. an independent checker
+
 
 @pytest.mark.parametrize("which", ["plant_fmu", "controller_fmu"])
 def test_fmutool_check_passes(request, which):

@@ -60,12 +60,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xmlschema
+from conftest import DIST
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
-from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd, read_ssv
 from fmpy.ssp.simulation import simulate_ssp
-
-from conftest import DIST
+from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd, read_ssv
 from spacerobot.cosim import Master, wiring
 
 try:
@@ -100,6 +99,7 @@ ISM = 3  # item value of Mode.ISM
 
 # ------------------------------------------------------------------ fixtures and helpers
 
+
 @pytest.fixture(scope="module")
 def ssp() -> str:
     if not SSP.exists():
@@ -119,8 +119,12 @@ def ecos_tmp(tmp_path_factory):
 
 def master_run(plant_fmu, controller_fmu, **plant_start):
     with Master(plant_fmu, controller_fmu, quiet=True) as m:
-        r = m.run(stop_time=STOP, step=STEP, record=Q + ["qd0", "qd1", "qd2", "tau0"],
-                  start_values={"plant": plant_start} if plant_start else None)
+        r = m.run(
+            stop_time=STOP,
+            step=STEP,
+            record=Q + ["qd0", "qd1", "qd2", "tau0"],
+            start_values={"plant": plant_start} if plant_start else None,
+        )
     assert r.outcome.ok, r.outcome
     return r
 
@@ -148,8 +152,9 @@ def jacobi(plant_fmu, controller_fmu, links, steps, zero_start, start=None, tmp=
             md = read_model_description(path)
             unzip = extract(path, unzipdir=None if tmp is None else str(tmp / f"jacobi_{role}"))
             dirs.append(unzip)
-            fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip,
-                            modelIdentifier=md.coSimulation.modelIdentifier, instanceName=role)
+            fmu = FMU2Slave(
+                guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier, instanceName=role
+            )
             fmu.instantiate()
             fmu.setupExperiment(startTime=0.0)
             vrs = {v.name: (v.valueReference, v.type) for v in md.modelVariables}
@@ -223,14 +228,14 @@ def ecos_run(sim, parameter_set="paper", names=Q):
 
 def deviation(q, master, first=0):
     """max |q_i - q_i,master| on the master's grid from step `first` on."""
-    return np.array([np.max(np.abs(q[n] - master[n][first:first + len(q[n])])) for n in Q])
+    return np.array([np.max(np.abs(q[n] - master[n][first : first + len(q[n])])) for n in Q])
 
 
 def late_error(q, master, first=0):
     """max |q_i - q_d,i| for t >= 5.6 s (q_d recorded by our master on the same grid)."""
-    t = master.time[first:first + len(q["q0"])]
+    t = master.time[first : first + len(q["q0"])]
     late = t >= LATE
-    return np.array([np.max(np.abs(q[n] - master[f"qd{i}"][first:first + len(q[n])])[late]) for i, n in enumerate(Q)])
+    return np.array([np.max(np.abs(q[n] - master[f"qd{i}"][first : first + len(q[n])])[late]) for i, n in enumerate(Q)])
 
 
 def master_late_error(master):
@@ -261,12 +266,16 @@ def rewrite_ssv(src, dst, change):
 
 # ------------------------------------------------------------------ the archive
 
+
 def test_archive_validates_against_the_ssp_xsds(ssp):
     with zipfile.ZipFile(ssp) as z:
-        assert sorted(z.namelist()) == sorted(["SystemStructure.ssd", SSV, "resources/FlexibleSpaceRobot.fmu",
-                                               "resources/IfsmController.fmu"])
-        for name, xsd in (("SystemStructure.ssd", "SystemStructureDescription.xsd"),
-                          (SSV, "SystemStructureParameterValues.xsd")):
+        assert sorted(z.namelist()) == sorted(
+            ["SystemStructure.ssd", SSV, "resources/FlexibleSpaceRobot.fmu", "resources/IfsmController.fmu"]
+        )
+        for name, xsd in (
+            ("SystemStructure.ssd", "SystemStructureDescription.xsd"),
+            (SSV, "SystemStructureParameterValues.xsd"),
+        ):
             errors = list(xmlschema.XMLSchema(str(SCHEMA / xsd)).iter_errors(z.read(name).decode()))
             assert errors == [], f"{name}: {errors[:3]}"
         # A file that breaks the schema is caught (the check is not vacuous).
@@ -278,19 +287,27 @@ def test_archive_validates_against_the_ssp_xsds(ssp):
 def test_archive_wires_by_name_and_holds_the_paper_parameters(ssp, tmp_path):
     with zipfile.ZipFile(ssp) as z:
         z.extractall(tmp_path)
-    fmus = {"plant": str(tmp_path / "resources/FlexibleSpaceRobot.fmu"),
-            "controller": str(tmp_path / "resources/IfsmController.fmu")}
+    fmus = {
+        "plant": str(tmp_path / "resources/FlexibleSpaceRobot.fmu"),
+        "controller": str(tmp_path / "resources/IfsmController.fmu"),
+    }
     for role, path in fmus.items():  # the FMUs inside are the ones in dist/
         assert Path(path).read_bytes() == (DIST / Path(path).name).read_bytes(), role
     root = ET.parse(tmp_path / "SystemStructure.ssd").getroot()
     assert root.get("version") == "1.0"
     components = root.findall("ssd:System/ssd:Elements/ssd:Component", NS)
     assert [(c.get("name"), c.get("source")) for c in components] == [
-        ("plant", "resources/FlexibleSpaceRobot.fmu"), ("controller", "resources/IfsmController.fmu")]
-    connections = [(c.get("startElement"), c.get("endElement"), c.get("startConnector"))
-                   for c in root.iterfind("ssd:System/ssd:Connections/ssd:Connection", NS)]
-    assert all(c.get("startConnector") == c.get("endConnector")
-               for c in root.iterfind("ssd:System/ssd:Connections/ssd:Connection", NS))
+        ("plant", "resources/FlexibleSpaceRobot.fmu"),
+        ("controller", "resources/IfsmController.fmu"),
+    ]
+    connections = [
+        (c.get("startElement"), c.get("endElement"), c.get("startConnector"))
+        for c in root.iterfind("ssd:System/ssd:Connections/ssd:Connection", NS)
+    ]
+    assert all(
+        c.get("startConnector") == c.get("endConnector")
+        for c in root.iterfind("ssd:System/ssd:Connections/ssd:Connection", NS)
+    )
     expected = wiring(fmus["plant"], fmus["controller"])
     assert sorted(connections) == sorted(expected) and len(connections) == 23
     for c in components:
@@ -322,6 +339,7 @@ def test_archive_wires_by_name_and_holds_the_paper_parameters(ssp, tmp_path):
 
 # ------------------------------------------------------------------ FMPy
 
+
 @pytest.fixture(scope="module")
 def fmpy_result(ssp):
     return fmpy_ssp(ssp, N)
@@ -351,20 +369,36 @@ def test_fmpy_does_not_apply_the_parameter_bindings(ssp, fmpy_result, links, pla
         np.testing.assert_array_equal(ignored[n], fmpy_result[n][:SHORT], err_msg=n)
     # With the names made hierarchical (the SSP name of a component's parameter seen from
     # the system), FMPy sets them before initialisation.
-    owner = {v.name: role for role, path in (("plant", plant_fmu), ("controller", controller_fmu))
-             for v in read_model_description(path).modelVariables if v.causality == "parameter"}
-    hierarchical = ParameterSet(name="paper", parameters=[
-        Parameter(name=f"{owner[p.name]}.{p.name}", type=p.type, value=p.value)
-        for p in read_ssv(changed, SSV).parameters])
+    owner = {
+        v.name: role
+        for role, path in (("plant", plant_fmu), ("controller", controller_fmu))
+        for v in read_model_description(path).modelVariables
+        if v.causality == "parameter"
+    }
+    hierarchical = ParameterSet(
+        name="paper",
+        parameters=[
+            Parameter(name=f"{owner[p.name]}.{p.name}", type=p.type, value=p.value)
+            for p in read_ssv(changed, SSV).parameters
+        ],
+    )
     applied = fmpy_ssp(changed, SHORT, parameter_set=hierarchical)
-    emulated = jacobi(plant_fmu, controller_fmu, links, SHORT, zero_start=True, tmp=tmp_path,
-                      start={"plant": {"k_b": CHANGED_KB}, "controller": {"mode": ISM}})
+    emulated = jacobi(
+        plant_fmu,
+        controller_fmu,
+        links,
+        SHORT,
+        zero_start=True,
+        tmp=tmp_path,
+        start={"plant": {"k_b": CHANGED_KB}, "controller": {"mode": ISM}},
+    )
     for n in Q:
         np.testing.assert_allclose(applied[n], emulated[n], rtol=0, atol=EXACT, err_msg=n)
     assert max(np.max(np.abs(applied[n] - fmpy_result[n][:SHORT])) for n in Q) > 1e-3
 
 
 # ------------------------------------------------------------------ ecos (ecospy)
+
 
 @pytest.fixture(scope="module")
 def ecos_result(ssp, ecos_tmp):
@@ -384,8 +418,9 @@ def test_ecos_runs_the_ssp_with_a_one_step_delay(ecos_result, master, links, pla
     assert np.all(np.abs(late - master_late_error(master)) <= LATE_TOLERANCE), late
 
 
-def test_ecos_applies_the_ssv_except_enumerations(ssp, ecos_tmp, ecos_result, plant_fmu, controller_fmu, master,
-                                                 tmp_path, capfd):
+def test_ecos_applies_the_ssv_except_enumerations(
+    ssp, ecos_tmp, ecos_result, plant_fmu, controller_fmu, master, tmp_path, capfd
+):
     changed = rewrite_ssv(ssp, tmp_path / "changed.ssp", {"k_b": ("Real", CHANGED_KB), "mode": ("Integer", ISM)})
     EcosLib.set_log_level("warn")
     capfd.readouterr()
@@ -422,8 +457,10 @@ def test_ecos_refuses_valid_variants_the_writer_avoids(ssp, ecos_tmp, tmp_path):
             if name == "SystemStructure.ssd":
                 data = data.decode().replace("ssd:", "d:").replace("xmlns:ssd=", "xmlns:d=").encode()
             out.writestr(name, data)
-    for path, name, xsd in ((enum, SSV, "SystemStructureParameterValues.xsd"),
-                            (prefix, "SystemStructure.ssd", "SystemStructureDescription.xsd")):
+    for path, name, xsd in (
+        (enum, SSV, "SystemStructureParameterValues.xsd"),
+        (prefix, "SystemStructure.ssd", "SystemStructureDescription.xsd"),
+    ):
         with zipfile.ZipFile(path) as z:
             assert list(xmlschema.XMLSchema(str(SCHEMA / xsd)).iter_errors(z.read(name).decode())) == [], path
     read_ssd(str(prefix))  # FMPy reads by namespace

@@ -34,7 +34,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmpy import read_model_description
-
 from spacerobot import sweep
 from spacerobot.cosim import Master
 
@@ -47,6 +46,7 @@ DASK = Path(sys.executable).with_name("dask")
 
 
 # ------------------------------------------------------------------ helpers
+
 
 def free_port():
     with socket.socket() as s:
@@ -97,6 +97,7 @@ def stop_process_group(proc, timeout=15.0):
 
 # ------------------------------------------------------------------ a real scheduler and two workers
 
+
 @pytest.fixture(scope="module")
 def scheduler(request, tmp_path_factory):
     """tcp://127.0.0.1:PORT of a `dask scheduler` with two `dask worker` processes (1 process, 1 thread each)."""
@@ -112,8 +113,9 @@ def scheduler(request, tmp_path_factory):
 
     def start(name, args):
         log = open(tmp / f"{name}.log", "w")
-        p = subprocess.Popen([str(DASK), *args], cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT,
-                             start_new_session=True)
+        p = subprocess.Popen(
+            [str(DASK), *args], cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True
+        )
         procs.append((name, p, tmp / f"{name}.log"))
         return p
 
@@ -122,11 +124,29 @@ def scheduler(request, tmp_path_factory):
             stop_process_group(p)
 
     request.addfinalizer(stop_all)
-    start("scheduler", ["scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard",
-                        "--idle-timeout", "600"])
+    start(
+        "scheduler",
+        ["scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard", "--idle-timeout", "600"],
+    )
     for k in range(2):
-        start(f"worker{k}", ["worker", address, "--nworkers", "1", "--nthreads", "1", "--host", "127.0.0.1",
-                             "--no-dashboard", "--death-timeout", "60", "--local-directory", str(tmp / f"w{k}")])
+        start(
+            f"worker{k}",
+            [
+                "worker",
+                address,
+                "--nworkers",
+                "1",
+                "--nthreads",
+                "1",
+                "--host",
+                "127.0.0.1",
+                "--no-dashboard",
+                "--death-timeout",
+                "60",
+                "--local-directory",
+                str(tmp / f"w{k}"),
+            ],
+        )
     from distributed import Client
 
     deadline = time.monotonic() + 60
@@ -147,14 +167,24 @@ def scheduler(request, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def distributed_run(scheduler, plant_fmu, controller_fmu):
-    return sweep.sweep(N, SEED, plant=plant_fmu, controller=controller_fmu, stop_time=STOP,
-                       scheduler=scheduler["address"], progress=False, run_timeout=RUN_TIMEOUT)
+    return sweep.sweep(
+        N,
+        SEED,
+        plant=plant_fmu,
+        controller=controller_fmu,
+        stop_time=STOP,
+        scheduler=scheduler["address"],
+        progress=False,
+        run_timeout=RUN_TIMEOUT,
+    )
 
 
 # ------------------------------------------------------------------ (1) distributed = LocalCluster = serial
 
-def test_a_real_scheduler_gives_the_localcluster_results_bit_for_bit(distributed_run, scheduler, plant_fmu,
-                                                                     controller_fmu):
+
+def test_a_real_scheduler_gives_the_localcluster_results_bit_for_bit(
+    distributed_run, scheduler, plant_fmu, controller_fmu
+):
     ext = distributed_run
     assert len(ext.rows) == N and [r["index"] for r in ext.rows] == list(range(N))
     assert ext.info["workers"] == 2
@@ -171,15 +201,26 @@ def test_a_real_scheduler_gives_the_localcluster_results_bit_for_bit(distributed
     assert "ok" in statuses and statuses - {"ok"}, f"the 20 cases should have both outcomes: {statuses}"
     assert "exception" not in statuses, [r["message"] for r in ext.rows if r["status"] == "exception"]
 
-    local = sweep.sweep(N, SEED, plant=plant_fmu, controller=controller_fmu, stop_time=STOP, n_workers=1,
-                        progress=False, run_timeout=RUN_TIMEOUT)
+    local = sweep.sweep(
+        N,
+        SEED,
+        plant=plant_fmu,
+        controller=controller_fmu,
+        stop_time=STOP,
+        n_workers=1,
+        progress=False,
+        run_timeout=RUN_TIMEOUT,
+    )
     assert local.info["workers"] == 1
     assert max(r["instance_run"] for r in local.rows) == N  # one worker: all 20 on one instance pair
     assert differences(ext.rows, local.rows) == []
 
     # Fresh instances in this process, no Dask: a discarded case, an ok one, and the last case.
-    picks = [next(r for r in ext.rows if r["status"] != "ok"), next(r for r in ext.rows if r["status"] == "ok"),
-             ext.rows[-1]]
+    picks = [
+        next(r for r in ext.rows if r["status"] != "ok"),
+        next(r for r in ext.rows if r["status"] == "ok"),
+        ext.rows[-1],
+    ]
     cases = sweep.draw_cases(N, SEED, controller=controller_fmu)
     serial = [sweep.run_case(plant_fmu, controller_fmu, cases[r["index"]], STOP, reuse=False) for r in picks]
     assert differences(picks, serial) == []
@@ -187,11 +228,27 @@ def test_a_real_scheduler_gives_the_localcluster_results_bit_for_bit(distributed
 
 # ------------------------------------------------------------------ (2) the command: CSV, plot, summary
 
+
 def test_the_command_writes_csv_plot_and_summary(distributed_run, scheduler, tmp_path, plant_fmu, controller_fmu):
     out = tmp_path / "sweep"
-    cmd = [str(Path(sys.executable).with_name("spacerobot-sweep")), "--runs", str(N), "--seed", str(SEED), "--stop", str(STOP),
-           "--scheduler", scheduler["address"], "--out", str(out), "--no-progress",
-           "--plant", plant_fmu, "--controller", controller_fmu]
+    cmd = [
+        str(Path(sys.executable).with_name("spacerobot-sweep")),
+        "--runs",
+        str(N),
+        "--seed",
+        str(SEED),
+        "--stop",
+        str(STOP),
+        "--scheduler",
+        scheduler["address"],
+        "--out",
+        str(out),
+        "--no-progress",
+        "--plant",
+        plant_fmu,
+        "--controller",
+        controller_fmu,
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-4000:]
 
@@ -199,8 +256,14 @@ def test_the_command_writes_csv_plot_and_summary(distributed_run, scheduler, tmp
     assert len(rows) == N
     names = [v.name for v in read_model_description(controller_fmu).modelVariables if v.name.startswith("nominal_")]
     assert len(names) == 14
-    expected = (["index", "seed"] + names + ["d_shape", "d0_amp", "d1_amp", "d2_amp"] + sweep.OUTCOME_COLUMNS
-                + sweep.METRIC_COLUMNS + sweep.INFO_COLUMNS)
+    expected = (
+        ["index", "seed"]
+        + names
+        + ["d_shape", "d0_amp", "d1_amp", "d2_amp"]
+        + sweep.OUTCOME_COLUMNS
+        + sweep.METRIC_COLUMNS
+        + sweep.INFO_COLUMNS
+    )
     assert list(rows[0]) == expected
     # The CSV reads back exactly as the in-process sweep of the same cases.
     assert differences(rows, distributed_run.rows) == []
@@ -218,6 +281,7 @@ def test_the_command_writes_csv_plot_and_summary(distributed_run, scheduler, tmp
 
 # ------------------------------------------------------------------ (3) reuse through fmi2Reset = fresh
 
+
 def test_a_reused_instance_gives_a_fresh_instances_results_bit_for_bit(plant_fmu, controller_fmu):
     record = sweep.RECORD + ["q0", "q1", "q2", "qh0", "qh1", "qh2", "s0", "s1", "s2", "qd0", "sigma1", "T_fixed"]
     case = sweep.draw_cases(1, SEED, controller=controller_fmu)[0]
@@ -233,8 +297,14 @@ def test_a_reused_instance_gives_a_fresh_instances_results_bit_for_bit(plant_fmu
     seen = set()
     with Master(plant_fmu, controller_fmu, quiet=True) as m:
         for label, ctl, dist, bounds in runs:
-            kw = dict(stop_time=2.0, step=1e-3, start_values={"controller": ctl}, record=record, disturbance=dist,
-                      bounds=bounds)
+            kw = dict(
+                stop_time=2.0,
+                step=1e-3,
+                start_values={"controller": ctl},
+                record=record,
+                disturbance=dist,
+                bounds=bounds,
+            )
             reused = m.run(reuse=True, **kw)
             fresh = m.run(**kw)
             seen.add(fresh.outcome.status)
@@ -252,10 +322,14 @@ def test_a_reused_instance_gives_a_fresh_instances_results_bit_for_bit(plant_fmu
 
 # ------------------------------------------------------------------ the draws
 
+
 def test_case_i_depends_on_seed_and_i_only(controller_fmu):
     nominal = sweep.nominal_parameters(controller_fmu)
-    md = {v.name: float(v.start) for v in read_model_description(controller_fmu).modelVariables
-          if v.name.startswith("nominal_")}
+    md = {
+        v.name: float(v.start)
+        for v in read_model_description(controller_fmu).modelVariables
+        if v.name.startswith("nominal_")
+    }
     assert nominal == md
     a = sweep.draw_cases(12, 3, controller=controller_fmu)
     b = sweep.draw_cases(4, 3, first=8, controller=controller_fmu)
@@ -275,9 +349,10 @@ def test_case_i_depends_on_seed_and_i_only(controller_fmu):
 
 # ------------------------------------------------------------------ last: stopping cleans up
 
+
 def test_the_workers_stop_cleanly_and_leave_no_extracted_fmus(scheduler, distributed_run):
     scheduler["stop"]()
-    for name, p, log in scheduler["procs"]:
+    for name, p, _log in scheduler["procs"]:
         assert p.poll() is not None, name
     left = [d for d in scheduler["tmp"].iterdir() if (d / "modelDescription.xml").exists()]
     assert left == [], left

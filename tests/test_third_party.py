@@ -34,7 +34,6 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 from pythonfmu.builder import FmuBuilder
-
 from spacerobot.cosim import Master
 
 THIRD_PARTY = Path(__file__).with_name("third_party")
@@ -74,6 +73,7 @@ def test_the_third_party_fmus_are_valid_fmi_2(pd_fmu, rigid_fmu):
 
 # ------------------------------------------------------------------ (a) PD around our plant
 
+
 def pd_run(plant_fmu, fmu, step):
     pd = law("PdController")
     names = pd.MEASURED + [n + "_dot" for n in pd.MEASURED] + ["energy"] + pd.TORQUES
@@ -86,7 +86,7 @@ def pd_run(plant_fmu, fmu, step):
     rate = np.array([r[n + "_dot"] for n in pd.MEASURED])
     kp, kd, ref = (np.array(x)[:, None] for x in (pd.KP, pd.KD, pd.SETPOINT))
     lyapunov = r["energy"] + 0.5 * np.sum(kp * (y - ref) ** 2, axis=0)
-    damper = np.sum(kd * rate ** 2, axis=0)
+    damper = np.sum(kd * rate**2, axis=0)
     dissipated = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(r.time) * (damper[1:] + damper[:-1]))])
     return r, y, lyapunov, dissipated
 
@@ -122,9 +122,12 @@ def test_pd_power_balance_error_is_the_sample_and_hold(plant_fmu, pd_fmu):
 
 # ------------------------------------------------------------------ (b) our controller, their plant
 
+
 def test_rigid_link_plant_is_the_rigid_limit_of_ours(plant_fmu, rigid_fmu):
-    torques = np.array([(0.0, 1.0, 2.0, -1.0), (2.0, 1.0, 2.0, -1.0)],
-                       dtype=[("time", float), ("tau0", float), ("tau_m1", float), ("tau_m2", float)])
+    torques = np.array(
+        [(0.0, 1.0, 2.0, -1.0), (2.0, 1.0, 2.0, -1.0)],
+        dtype=[("time", float), ("tau0", float), ("tau_m1", float), ("tau_m2", float)],
+    )
     names = ["q0", "q1", "q2", "qm1", "qm2"]
     kw = dict(stop_time=2.0, output_interval=1e-3, step_size=1e-3, input=torques, output=names)
     rigid = simulate_fmu(rigid_fmu, **kw)
@@ -149,8 +152,7 @@ def test_our_controller_drives_the_independent_rigid_plant(plant_fmu, controller
         rigid = m.run(stop_time=10.0, step=1e-3, record=RECORD)
     assert rigid.outcome.ok, rigid.outcome
     with Master(plant_fmu, controller_fmu, quiet=True) as m:
-        ours = m.run(stop_time=10.0, step=1e-3, record=RECORD,
-                     start_values={"plant": stiffened(plant_fmu, 1000.0)})
+        ours = m.run(stop_time=10.0, step=1e-3, record=RECORD, start_values={"plant": stiffened(plant_fmu, 1000.0)})
     assert ours.outcome.ok, ours.outcome
     # Same measured state at t = 0, same command.
     for n in ("tau0", "tau_m1", "tau_m2"):

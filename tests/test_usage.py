@@ -34,7 +34,7 @@ def snippets():
             while not lines[j].startswith("```"):
                 j += 1
             count[heading] = count.get(heading, 0) + 1
-            out.append((f"{heading}-{count[heading]}", m.group(1), "\n".join(lines[i + 1:j]) + "\n"))
+            out.append((f"{heading}-{count[heading]}", m.group(1), "\n".join(lines[i + 1 : j]) + "\n"))
             i = j
         i += 1
     return out

@@ -58,11 +58,13 @@ impl Mode {
     pub fn description(self) -> &'static str {
         match self {
             Mode::Ifsm => {
-                "fixed-time sliding mode on the hybrid trajectory + fast LQR + flexible compensation (the paper's IFSM)"
+                "fixed-time sliding mode on the hybrid trajectory + fast LQR + flexible \
+                    compensation (the paper's IFSM)"
             }
             Mode::IfsmNv => "fixed-time sliding mode on q_d, no vibration suppression",
             Mode::Ism => {
-                "conventional sliding mode (s = de/dt + lambda e) on the hybrid trajectory + fast LQR"
+                "conventional sliding mode (s = de/dt + lambda e) on the hybrid trajectory + fast \
+                    LQR"
             }
             Mode::IsmNv => "conventional sliding mode on q_d, no vibration suppression",
         }
@@ -103,7 +105,8 @@ pub struct ControllerGains {
     pub qs: [f64; 4],
     /// R_s = rs·I3.
     pub rs: f64,
-    /// Q_f = diag(qf\[0\] on q_b, qf\[1\] on q̇_b, qf\[2\]·I2 on σ − σ̄, qf\[3\]·I2 on σ̇), Eq. (43).
+    /// Q_f = diag(qf\[0\] on q_b, qf\[1\] on q̇_b, qf\[2\]·I2 on σ − σ̄, qf\[3\]·I2 on σ̇),
+    /// Eq. (43).
     pub qf: [f64; 4],
     /// R_f = rf·I2.
     pub rf: f64,

@@ -79,7 +79,8 @@ pub(crate) fn check_settable(
         _ if var.variability == Variability::Constant => (false, "constants are never settable"),
         State::Instantiated => (
             input || matches!(initial, Some(Initial::Exact | Initial::Approx)),
-            "only inputs and variables with initial=\"exact\" or \"approx\" can be set before initialisation",
+            "only inputs and variables with initial=\"exact\" or \"approx\" can be set before \
+                initialisation",
         ),
         State::InitializationMode => (
             input || initial == Some(Initial::Exact),

@@ -25,7 +25,9 @@
 //! let identity = Identity {
 //!     model_name: "Spring", model_identifier: "Spring", description: "a spring",
 //!     author: "me", version: "1.0", license: "MIT", model_exchange: false,
-//!     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, tolerance: 1e-6, step_size: 1e-3 },
+//!     default_experiment: DefaultExperiment {
+//!         start_time: 0.0, stop_time: 1.0, tolerance: 1e-6, step_size: 1e-3,
+//!     },
 //! };
 //! let mut t = Table::<Spring>::new(identity);
 //! t.reals(["x", "v"].map(|n| Decl::state(n, "m", "a state").depends(Depends::Itself)),

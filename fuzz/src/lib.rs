@@ -760,7 +760,8 @@ impl<M: Model> Harness<M> {
                         for (vr, v) in vrs.iter().zip(&vals) {
                             assert!(
                                 v.is_finite(),
-                                "fmi2GetReal returned status {s} and the non-finite value {v} for vr {vr}"
+                                "fmi2GetReal returned status {s} and the non-finite value {v} for \
+                                    vr {vr}"
                             );
                         }
                     }

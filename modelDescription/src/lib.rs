@@ -31,7 +31,9 @@
 //!     variables: VARIABLES,
 //!     enumerations: &[],
 //!     structure: ModelStructure::default(),
-//!     default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, tolerance: 1e-6, step_size: 1e-3 },
+//!     default_experiment: DefaultExperiment {
+//!         start_time: 0.0, stop_time: 1.0, tolerance: 1e-6, step_size: 1e-3,
+//!     },
 //! };
 //! let xml = model_description_xml(&info).unwrap();
 //! assert!(xml.contains(&format!("guid=\"{}\"", guid(&info))));
@@ -68,7 +70,8 @@ pub struct LogCategory {
 pub const LOG_CATEGORIES: &[LogCategory] = &[
     LogCategory {
         name: "logEvents",
-        description: "Calls that change the instance's state (instantiate, initialise, reset, terminate, ...); only when enabled by fmi2SetDebugLogging",
+        description: "Calls that change the instance's state (instantiate, initialise, reset, \
+            terminate, ...); only when enabled by fmi2SetDebugLogging",
     },
     LogCategory {
         name: "logStatusWarning",
@@ -80,7 +83,8 @@ pub const LOG_CATEGORIES: &[LogCategory] = &[
     },
     LogCategory {
         name: "logStatusError",
-        description: "Calls that returned fmi2Error (invalid arguments, illegal call sequence, model errors); always logged",
+        description: "Calls that returned fmi2Error (invalid arguments, illegal call sequence, \
+            model errors); always logged",
     },
     LogCategory {
         name: "logStatusFatal",

@@ -94,7 +94,8 @@ pub struct Variable {
     pub kind: Kind,
 }
 
-/// Builders for table entries: `Variable::real("q0", 1, "base attitude").output(Initial::Exact).with_unit("rad").with_start(0.5)`.
+/// Builders for table entries:
+/// `Variable::real("q0", 1, "base attitude").output(Initial::Exact).with_unit("rad")`.
 impl Variable {
     /// A Real with this name, value reference and description; starts as a continuous
     /// local without unit or start value.

@@ -410,7 +410,8 @@ fn model_structure_initial_unknowns() {
     st.initial_unknowns[2] = deps(6, &[2]);
     assert_problem(
         &info_with(variables(), st),
-        "InitialUnknowns: `omega` depends on `der(x)`, which is not an input or a variable with initial=\"exact\"",
+        "InitialUnknowns: `omega` depends on `der(x)`, which is not an input or a variable with \
+            initial=\"exact\"",
     );
     // An output with initial calculated must be an initial unknown.
     let mut vars = variables();

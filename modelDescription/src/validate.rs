@@ -166,10 +166,14 @@ impl Validator<'_> {
     fn combination(&mut self, var: &Variable) {
         let (n, c, v) = (var.name, var.causality.as_str(), var.variability.as_str());
         match initial_rule(var.causality, var.variability) {
-            None => self.problem(format!("`{n}`: causality=\"{c}\" with variability=\"{v}\" is not allowed")),
+            None => self.problem(format!(
+                "`{n}`: causality=\"{c}\" with variability=\"{v}\" is \
+                not allowed"
+            )),
             Some(rule) => match var.initial {
                 Some(i) if !rule.allowed.contains(&i) => self.problem(format!(
-                    "`{n}`: initial=\"{}\" is not allowed with causality=\"{c}\" and variability=\"{v}\"",
+                    "`{n}`: initial=\"{}\" is not allowed with causality=\"{c}\" and \
+                        variability=\"{v}\"",
                     i.as_str()
                 )),
                 _ => {}
@@ -370,7 +374,8 @@ impl Validator<'_> {
             .all(|x| x.is_finite());
         if !finite || e.start_time >= e.stop_time || e.tolerance <= 0.0 || e.step_size <= 0.0 {
             self.problem(format!(
-                "DefaultExperiment needs finite startTime < stopTime and positive tolerance and stepSize, got {e:?}"
+                "DefaultExperiment needs finite startTime < stopTime and positive tolerance and \
+                    stepSize, got {e:?}"
             ));
         }
     }

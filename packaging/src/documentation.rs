@@ -20,6 +20,11 @@ fn causality(c: Causality) -> &'static str {
     }
 }
 
+/// The page's style sheet.
+const STYLE: &str = "body{font-family:sans-serif;max-width:70em;margin:2em auto}\
+    table{border-collapse:collapse}\
+    td,th{border:1px solid #ccc;padding:.2em .5em;text-align:left}";
+
 /// The page: `intro_html` (what the model is, the paper reference), then every variable
 /// with causality, unit, start value and description.
 pub fn index_html(info: &ModelInfo, intro_html: &str) -> String {
@@ -34,7 +39,8 @@ pub fn index_html(info: &ModelInfo, intro_html: &str) -> String {
             Kind::Enumeration { type_name, start } => (type_name, "", start.map(|s| s.to_string())),
         };
         rows += &format!(
-            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+                </tr>\n",
             esc(v.name),
             causality(v.causality),
             esc(ty),
@@ -60,7 +66,7 @@ pub fn index_html(info: &ModelInfo, intro_html: &str) -> String {
     format!(
         r#"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{name}</title>
-<style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:.2em .5em;text-align:left}}</style>
+<style>{STYLE}</style>
 </head><body>
 <h1>{name} {version}</h1>
 <p>{description}</p>

@@ -21,36 +21,41 @@ struct Fmu {
     intro_html: &'static str,
 }
 
-const PAPER: &str = r#"<p>Reference: X. Fu, H. Ai, L. Chen, <em>Integrated Fixed Time Sliding Mode Control for Motion and Vibration of Space Robot with Fully Flexible Base–Link–Joint</em>, Applied Sciences 11 (2021) 11685, <a href="https://doi.org/10.3390/app112411685">doi:10.3390/app112411685</a>.</p>"#;
+const PAPER: &str = "<p>Reference: X. Fu, H. Ai, L. Chen, <em>Integrated Fixed Time Sliding Mode \
+    Control for Motion and Vibration of Space Robot with Fully Flexible Base–Link–Joint</em>, \
+    Applied Sciences 11 (2021) 11685, <a \
+    href=\"https://doi.org/10.3390/app112411685\">doi:10.3390/app112411685</a>.</p>";
 
 fn fmus() -> Vec<Fmu> {
     vec![
         Fmu {
             package: "fmu-plant",
             info: fmu_plant::variables::info(),
-            intro_html: concat!(
-                "<p>The plant of the paper's Sec. 2: a planar floating base whose system centre of mass stays fixed, ",
-                "an elastic base spring (q_b), two Euler–Bernoulli links with two assumed sine modes each (delta11 … delta22), ",
-                "and two flexible (Spong) joints with motor rotors (qm1, qm2). Outputs are all 20 states, the joint deflections ",
-                "and the total mechanical energy; inputs are the base torque tau0, the motor torques tau_m1, tau_m2 and the ",
-                "disturbance torques d0, d1, d2 (held over each communication step). fmi2DoStep integrates with an ",
-                "error-controlled Dormand–Prince 5(4) method (rtol, atol; fmi2SetupExperiment's tolerance overrides rtol) ",
-                "or the paper's fixed-step RK4 (integrator = RK4, rk4_step). Derivation and checks: docs/MODEL.md of the project.</p>"
-            ),
+            intro_html: "<p>The plant of the paper's Sec. 2: a planar floating base whose system \
+                centre of mass stays fixed, an elastic base spring (q_b), two Euler–Bernoulli \
+                links with two assumed sine modes each (delta11 … delta22), and two flexible \
+                (Spong) joints with motor rotors (qm1, qm2). Outputs are all 20 states, the joint \
+                deflections and the total mechanical energy; inputs are the base torque tau0, the \
+                motor torques tau_m1, tau_m2 and the disturbance torques d0, d1, d2 (held over \
+                each communication step). fmi2DoStep integrates with an error-controlled \
+                Dormand–Prince 5(4) method (rtol, atol; fmi2SetupExperiment's tolerance overrides \
+                rtol) or the paper's fixed-step RK4 (integrator = RK4, rk4_step). Derivation and \
+                checks: docs/MODEL.md of the project.</p>",
         },
         Fmu {
             package: "fmu-controller",
             info: fmu_controller::variables::info(),
-            intro_html: concat!(
-                "<p>The controller of the paper's Sec. 3–4 and the comparison laws of Sec. 5, selected by <code>mode</code>: ",
-                "IFSM (fixed-time sliding mode on a hybrid trajectory shaped by a virtual-force LQR, a fast-subsystem LQR on the ",
-                "base and joint deflections, flexible-joint compensation), IFSM_NV (without the vibration suppressors), ISM and ",
-                "ISM_NV (a conventional sliding mode s = de/dt + lambda e instead). Inputs are the plant's 20 states under the ",
-                "plant's output names; outputs are the plant's inputs tau0, tau_m1, tau_m2 (direct feedthrough) and diagnostics. ",
-                "The controller's model is its own (nominal_* parameters), so model uncertainty is a parameter change. ",
-                "The LQR gains are designed at fmi2ExitInitializationMode from the nominal model at the measured state. ",
-                "Choices the paper leaves open: docs/CONTROLLER.md of the project.</p>"
-            ),
+            intro_html: "<p>The controller of the paper's Sec. 3–4 and the comparison laws of Sec. \
+                5, selected by <code>mode</code>: IFSM (fixed-time sliding mode on a hybrid \
+                trajectory shaped by a virtual-force LQR, a fast-subsystem LQR on the base and \
+                joint deflections, flexible-joint compensation), IFSM_NV (without the vibration \
+                suppressors), ISM and ISM_NV (a conventional sliding mode s = de/dt + lambda e \
+                instead). Inputs are the plant's 20 states under the plant's output names; \
+                outputs are the plant's inputs tau0, tau_m1, tau_m2 (direct feedthrough) and \
+                diagnostics. The controller's model is its own (nominal_* parameters), so model \
+                uncertainty is a parameter change. The LQR gains are designed at \
+                fmi2ExitInitializationMode from the nominal model at the measured state. Choices \
+                the paper leaves open: docs/CONTROLLER.md of the project.</p>",
         },
     ]
 }
@@ -97,7 +102,10 @@ fn run() -> Result<(), String> {
 /// parameter at its default).
 const SYSTEM: ssp::SystemInfo<'static> = ssp::SystemInfo {
     name: "FlexibleSpaceRobot_IFSM",
-    description: "The fully flexible space robot (FlexibleSpaceRobot.fmu) in closed loop with the IFSM controller (IfsmController.fmu), every output wired to the input of the same name; parameter set paper = the scenario of Fu, Ai & Chen (Appl. Sci. 2021, 11, 11685, Sec. 5): 0-10 s, communication step 1 ms, controller mode IFSM",
+    description: "The fully flexible space robot (FlexibleSpaceRobot.fmu) in closed loop with the \
+        IFSM controller (IfsmController.fmu), every output wired to the input of the same name; \
+        parameter set paper = the scenario of Fu, Ai & Chen (Appl. Sci. 2021, 11, 11685, Sec. 5): \
+        0-10 s, communication step 1 ms, controller mode IFSM",
     parameter_set: "paper",
     parameter_source: "resources/paper.ssv",
     license: "MIT OR Apache-2.0",

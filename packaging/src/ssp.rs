@@ -606,7 +606,8 @@ pub fn parameter_values(
         for (name, value) in parameters(c.info) {
             if let Some(other) = owner.insert(name, c.name) {
                 return Err(format!(
-                    "parameter {name} exists in both {other} and {}: one parameter set bound to both would set it in both",
+                    "parameter {name} exists in both {other} and {}: one parameter set bound to \
+                        both would set it in both",
                     c.name
                 ));
             }

@@ -33,8 +33,8 @@ import re
 import shutil
 import sys
 import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Mapping, Sequence
 
 import numpy as np
 from fmpy import calloc, extract, free, read_model_description
@@ -126,8 +126,10 @@ class Result:
 
     def summary(self) -> str:
         fmu = ", ".join(f"{r} {t:.2f} s" for r, t in self.fmu_time.items())
-        return (f"{self.outcome}; {self.steps} steps of {self.step_size:g} s; wall {self.wall_time:.2f} s "
-                f"(inside FMU calls: {fmu})")
+        return (
+            f"{self.outcome}; {self.steps} steps of {self.step_size:g} s; wall {self.wall_time:.2f} s "
+            f"(inside FMU calls: {fmu})"
+        )
 
 
 class _Logger:
@@ -140,7 +142,7 @@ class _Logger:
     other message as FMPy's default logger does.
     """
 
-    _active: dict[int, "_Logger"] = {}
+    _active: dict[int, _Logger] = {}
     _ids = itertools.count(1)
 
     def __init__(self, echo=False):
@@ -235,8 +237,12 @@ class _Instance:
         self.model = model
         self.role = model.role
         self.elapsed = 0.0
-        self.fmu = FMU2Slave(guid=model.md.guid, unzipDirectory=model.unzipdir,
-                             modelIdentifier=model.md.coSimulation.modelIdentifier, instanceName=model.role)
+        self.fmu = FMU2Slave(
+            guid=model.md.guid,
+            unzipDirectory=model.unzipdir,
+            modelIdentifier=model.md.coSimulation.modelIdentifier,
+            instanceName=model.role,
+        )
         self.call(self.fmu.instantiate, callbacks=logger.callbacks, loggingOn=logging_on)
 
     def call(self, f, *args, **kw):
@@ -325,7 +331,7 @@ class Session:
     the instances.
     """
 
-    def __init__(self, master: "Master"):
+    def __init__(self, master: Master):
         self.master = master
         self.logger = _Logger()
         self.instances: dict[str, _Instance] = {}
@@ -335,7 +341,7 @@ class Session:
         self.runs = 0
         self.closed = False
 
-    def run(self, *args, **kw) -> "Result":
+    def run(self, *args, **kw) -> Result:
         """One co-simulation on the reused instances; the arguments of `Master.run()` (but `reuse`)."""
         if self.closed:
             raise RuntimeError("the session is closed")
@@ -419,7 +425,9 @@ class Master:
             for name in a.outputs:
                 if name in b.inputs:
                     if a.vars[name].type != b.vars[name].type:
-                        self.unit_mismatch.append(f"{name}: type {a.vars[name].type} -> {b.vars[name].type} (not wired)")
+                        self.unit_mismatch.append(
+                            f"{name}: type {a.vars[name].type} -> {b.vars[name].type} (not wired)"
+                        )
                         continue
                     self.wired.append((src, dst, name))
                     ua, ub = a.unit(name), b.unit(name)
@@ -494,22 +502,49 @@ class Master:
         reuse: run on the persistent instances of `self.session()` (fmi2Reset between runs)
             instead of instantiating and freeing both FMUs.
         """
-        return self._run(session=self.session() if reuse else None, stop_time=stop_time, step=step,
-                         start_time=start_time, start_values=start_values, record=record, disturbance=disturbance,
-                         disturbance_inputs=disturbance_inputs, signals=signals, bounds=bounds, tolerance=tolerance,
-                         logging_on=logging_on, echo_log=echo_log, decimate=decimate)
+        return self._run(
+            session=self.session() if reuse else None,
+            stop_time=stop_time,
+            step=step,
+            start_time=start_time,
+            start_values=start_values,
+            record=record,
+            disturbance=disturbance,
+            disturbance_inputs=disturbance_inputs,
+            signals=signals,
+            bounds=bounds,
+            tolerance=tolerance,
+            logging_on=logging_on,
+            echo_log=echo_log,
+            decimate=decimate,
+        )
 
-    def _run(self, session, stop_time=10.0, step=1e-3, start_time=0.0, start_values=None, record=(),
-             disturbance=None, disturbance_inputs=("d0", "d1", "d2"), signals=None, bounds=None, tolerance=None,
-             logging_on=False, echo_log=False, decimate=1) -> Result:
+    def _run(
+        self,
+        session,
+        stop_time=10.0,
+        step=1e-3,
+        start_time=0.0,
+        start_values=None,
+        record=(),
+        disturbance=None,
+        disturbance_inputs=("d0", "d1", "d2"),
+        signals=None,
+        bounds=None,
+        tolerance=None,
+        logging_on=False,
+        echo_log=False,
+        decimate=1,
+    ) -> Result:
         wall0 = time.perf_counter()
         start_values = start_values or {}
         unknown = set(start_values) - set(ROLES)
         if unknown:
             raise KeyError(f"start_values keys must be 'plant'/'controller', not {sorted(unknown)}")
         n_steps = int(round((stop_time - start_time) / step))
-        if n_steps < 1 or not math.isclose(start_time + n_steps * step, stop_time, rel_tol=0,
-                                           abs_tol=1e-9 * max(1.0, abs(stop_time))):
+        if n_steps < 1 or not math.isclose(
+            start_time + n_steps * step, stop_time, rel_tol=0, abs_tol=1e-9 * max(1.0, abs(stop_time))
+        ):
             raise ValueError(f"(stop_time - start_time) = {stop_time - start_time} is not a multiple of step = {step}")
         feeds = self._feeds(disturbance, disturbance_inputs, signals)
         unwired = self._unwired(feeds)
@@ -539,10 +574,17 @@ class Master:
                 session._end(outcome, run.phase)
         if outcome.fmu and not outcome.log:
             outcome.log = logger.of(outcome.fmu)
-        return Result(data=run.recording(), outcome=outcome, wired=list(self.wired), unwired=unwired,
-                      steps=run.steps if run.phase == "step" else 0, step_size=step,
-                      wall_time=time.perf_counter() - wall0, fmu_time={r: i.elapsed for r, i in run.inst.items()},
-                      log=logger.lines)
+        return Result(
+            data=run.recording(),
+            outcome=outcome,
+            wired=list(self.wired),
+            unwired=unwired,
+            steps=run.steps if run.phase == "step" else 0,
+            step_size=step,
+            wall_time=time.perf_counter() - wall0,
+            fmu_time={r: i.elapsed for r, i in run.inst.items()},
+            log=logger.lines,
+        )
 
     def _feeds(self, disturbance, disturbance_inputs, signals):
         """The external signals into unwired inputs: {role: [(input names, t -> values)]}."""
@@ -615,8 +657,9 @@ class _Run:
         wired = self.master.wired
         # Per FMU: the Real outputs it feeds (read in one call, with the watched values after them).
         self.sends = {r: [n for s, _, n in wired if s == r and self.models[r].vars[n].type == "Real"] for r in ROLES}
-        self.sends_other = {r: [n for s, _, n in wired if s == r and self.models[r].vars[n].type != "Real"]
-                            for r in ROLES}
+        self.sends_other = {
+            r: [n for s, _, n in wired if s == r and self.models[r].vars[n].type != "Real"] for r in ROLES
+        }
         watch = {r: [] for r in ROLES}
         for role, var in self.recorded + [rv for rv, _ in self.bounds]:
             v = self.models[role].vars[var]
@@ -639,8 +682,9 @@ class _Run:
             self.checks.append((role, self.index[role].get(var), var, lo, hi))
         self.phase = "setup"
         for role in ROLES:
-            self.call(role, self.inst[role].fmu.setupExperiment, tolerance=tolerance, startTime=start_time,
-                      stopTime=stop_time)
+            self.call(
+                role, self.inst[role].fmu.setupExperiment, tolerance=tolerance, startTime=start_time, stopTime=stop_time
+            )
             for name, value in (start_values.get(role) or {}).items():
                 self.inst[role].set_start(name, value)
 
@@ -709,17 +753,19 @@ class _Run:
         status = STATUS_LABELS[e.status] if 0 <= e.status < len(STATUS_LABELS) else str(e.status)
         role = self.current
         lines = self.logger.of(role) if role else self.logger.lines
-        message = next((line.message for line in reversed(lines) if line.status != "ok"),
-                       lines[-1].message if lines else "")
+        message = next(
+            (line.message for line in reversed(lines) if line.status != "ok"), lines[-1].message if lines else ""
+        )
         variable = self.models[role].variable_in(message) if role and message else None
-        outcome = Outcome(status, self.t if self.phase == "step" else start_time, role, e.function, variable,
-                          message or str(e), lines)
+        outcome = Outcome(
+            status, self.t if self.phase == "step" else start_time, role, e.function, variable, message or str(e), lines
+        )
         if self.phase != "step":
             outcome.message = f"during {self.phase}: {outcome.message}"
         return outcome
 
     def recording(self):
-        return {key: v[:self.rows] for key, v in self.data.items()}
+        return {key: v[: self.rows] for key, v in self.data.items()}
 
 
 def _check_finite(values, names, role, t):
@@ -763,8 +809,11 @@ def _parse_sets(items):
 
 def main(argv=None):
     head, _, rest = __doc__.partition("\n\n")
-    p = argparse.ArgumentParser(description=head + " Wires every output to the input of the same name.",
-                                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=rest)
+    p = argparse.ArgumentParser(
+        description=head + " Wires every output to the input of the same name.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=rest,
+    )
     p.add_argument("plant", help="FMU whose outputs are read first (e.g. dist/FlexibleSpaceRobot.fmu)")
     p.add_argument("controller", help="the other FMU (may have direct feedthrough, e.g. dist/IfsmController.fmu)")
     p.add_argument("--stop", type=float, default=10.0, help="stop time [s] (default 10)")
@@ -780,14 +829,23 @@ def main(argv=None):
         record = [r for r in args.record.split(",") if r] or [n for _, _, n in m.wired]
         dist = constant([float(x) for x in args.disturbance.split(",")]) if args.disturbance else None
         print("wired: " + ", ".join(f"{s}.{n} -> {d}" for s, d, n in m.wired))
-        r = m.run(stop_time=args.stop, step=args.step, start_values=_parse_sets(args.set), record=record,
-                  disturbance=dist, logging_on=args.log, echo_log=args.log)
+        r = m.run(
+            stop_time=args.stop,
+            step=args.step,
+            start_values=_parse_sets(args.set),
+            record=record,
+            disturbance=dist,
+            logging_on=args.log,
+            echo_log=args.log,
+        )
     print(r.summary())
     for line in r.outcome.log[-5:]:
         print(f"  {line}")
     if args.csv:
         names = list(r.data)
-        np.savetxt(args.csv, np.column_stack([r.data[n] for n in names]), delimiter=",", header=",".join(names), comments="")
+        np.savetxt(
+            args.csv, np.column_stack([r.data[n] for n in names]), delimiter=",", header=",".join(names), comments=""
+        )
         print(f"wrote {args.csv}")
     for name in record[:8]:
         if len(r[name]):

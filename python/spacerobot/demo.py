@@ -32,12 +32,16 @@ def main(argv=None):
     t0, t1, amp = PULSE
     # Every input gets a column (FMPy warns about missing ones); only tau_m1 is non-zero.
     pulse = [(0.0, 0.0), (t0, 0.0), (t0, amp), (t1, amp), (t1, 0.0), (10.0, 0.0)]
-    signal = np.array([(t, 0.0, u, 0.0, 0.0, 0.0, 0.0) for t, u in pulse],
-                      dtype=[("time", np.float64)] + [(n, np.float64) for n in INPUTS])
+    signal = np.array(
+        [(t, 0.0, u, 0.0, 0.0, 0.0, 0.0) for t, u in pulse],
+        dtype=[("time", np.float64)] + [(n, np.float64) for n in INPUTS],
+    )
     start = time.perf_counter()
     outputs = STATES + ["energy", "sigma1", "sigma2"]
     r = simulate(args.fmu, stop_time=10.0, step=1e-3, start_values={"delta11": 0.01}, output=outputs)
-    r_pulse = simulate(args.fmu, stop_time=10.0, step=1e-3, start_values={"delta11": 0.01}, inputs=signal, output=outputs)
+    r_pulse = simulate(
+        args.fmu, stop_time=10.0, step=1e-3, start_values={"delta11": 0.01}, inputs=signal, output=outputs
+    )
     wall = time.perf_counter() - start
 
     t = r_pulse["time"]
@@ -48,7 +52,8 @@ def main(argv=None):
         f"energy at t = 0: {e[0]:.6f} J, after the pulse: {e[after][0]:.6f} J "
         f"(relative drift in free motion afterwards: {np.ptp(e[after]) / e[after][0]:.2e})",
         f"free vibration without the pulse: relative energy drift {np.ptp(r['energy']) / r['energy'][0]:.2e}",
-        f"max |q_b| = {np.max(np.abs(r_pulse['q_b'])) * 1e3:.3f} mm, max |delta11| = {np.max(np.abs(r_pulse['delta11'])) * 1e3:.3f} mm, "
+        f"max |q_b| = {np.max(np.abs(r_pulse['q_b'])) * 1e3:.3f} mm, "
+        f"max |delta11| = {np.max(np.abs(r_pulse['delta11'])) * 1e3:.3f} mm, "
         f"max |sigma1| = {np.max(np.abs(r_pulse['sigma1'])):.4f} rad",
         f"final q0, q1, q2 = {r_pulse['q0'][-1]:.4f}, {r_pulse['q1'][-1]:.4f}, {r_pulse['q2'][-1]:.4f} rad",
         f"wall time for both 10 s runs (20,000 communication steps through FMPy): {wall:.2f} s",

@@ -12,7 +12,17 @@ INPUTS = ["tau0", "tau_m1", "tau_m2", "d0", "d1", "d2"]
 DEFLECTED = {"q_b": 0.005, "delta11": 0.01, "delta12": -0.002, "delta21": 0.008, "qm1": 0.35, "q0_dot": 0.2}
 
 
-def simulate(fmu, stop_time=10.0, step=1e-3, tolerance=None, start_values=None, inputs=None, fmi_type="CoSimulation", output=None, **kw):
+def simulate(
+    fmu,
+    stop_time=10.0,
+    step=1e-3,
+    tolerance=None,
+    start_values=None,
+    inputs=None,
+    fmi_type="CoSimulation",
+    output=None,
+    **kw,
+):
     """simulate_fmu with all states recorded; `inputs` is a dict of constant inputs or an
     FMPy input signal (a structured array with a "time" column)."""
     signals = inputs if isinstance(inputs, np.ndarray) else None

@@ -5,7 +5,8 @@ dist/FlexibleSpaceRobot.fmu and dist/IfsmController.fmu wired by name (spacerobo
 disturbance d = diag(5, 5, 5) (read as a constant 5 N.m on d0, d1, d2; 5 sin(t) as a
 check); the communication step (1, 2, 5, 10 ms), model uncertainty (controller
 nominal m0, EI1 = EI2 off by +-20 %) and ISM's boundary layer (0, 0.05 besides the default
-0.02 rad/s). Every law at the FMU's defaults (ISM: the paper's lambda = 1, epsilon = 2). Writes out/fig03.png ... out/fig13.png (the paper's
+0.02 rad/s). Every law at the FMU's defaults (ISM: the paper's lambda = 1, epsilon = 2).
+Writes out/fig03.png ... out/fig13.png (the paper's
 Figures 3-13), out/fig14_comm_step.png, out/fig15_uncertainty.png, out/claims.md (the
 claims table) and out/metrics.json; prints the table and the run times.
 """
@@ -50,6 +51,7 @@ RECORD = PLANT_REC + CTRL_REC
 
 # ---------------------------------------------------------------------------- runs
 
+
 def scenarios():
     """name -> run() keyword arguments (controller start values, disturbance, step).
 
@@ -91,8 +93,13 @@ def uncertainty_cases():
 def run_all(master):
     results = {}
     for name, kw in scenarios().items():
-        r = master.run(stop_time=STOP, step=kw.get("step", STEP), start_values={"controller": kw["controller"]},
-                       record=RECORD, disturbance=kw.get("disturbance"))
+        r = master.run(
+            stop_time=STOP,
+            step=kw.get("step", STEP),
+            start_values={"controller": kw["controller"]},
+            record=RECORD,
+            disturbance=kw.get("disturbance"),
+        )
         results[name] = r
         print(f"  {name:24s} {r.summary()}")
     return results
@@ -105,6 +112,7 @@ def t_fixed(master, **gains):
 
 
 # ---------------------------------------------------------------------------- metrics
+
 
 def convergence_time(t, e, threshold=THRESHOLD):
     """First time after which |e| stays below threshold (None if it never settles)."""
@@ -122,7 +130,7 @@ def oscillation(t, x, t0=5.0, window=0.2):
     y, tt = x[k], t[k]
     n = 2 * int(round(window / (tt[1] - tt[0]) / 2)) + 1  # odd: the average is centred
     mean = np.convolve(y, np.ones(n) / n, mode="valid")
-    y = y[n // 2: n // 2 + len(mean)] - mean
+    y = y[n // 2 : n // 2 + len(mean)] - mean
     spectrum = np.abs(np.fft.rfft(y))
     f = np.fft.rfftfreq(len(y), tt[1] - tt[0])
     return [float(np.max(np.abs(y))), float(f[1:][np.argmax(spectrum[1:])])]
@@ -130,15 +138,23 @@ def oscillation(t, x, t0=5.0, window=0.2):
 
 def metrics(r):
     t = r.time
-    m = {"status": r.outcome.status, "end": float(t[-1]), "wall": r.wall_time, "fmu": dict(r.fmu_time),
-         "diverged_at": r.outcome.time if not r.outcome.ok else None, "variable": r.outcome.variable,
-         "message": r.outcome.message}
+    m = {
+        "status": r.outcome.status,
+        "end": float(t[-1]),
+        "wall": r.wall_time,
+        "fmu": dict(r.fmu_time),
+        "diverged_at": r.outcome.time if not r.outcome.ok else None,
+        "variable": r.outcome.variable,
+        "message": r.outcome.message,
+    }
     complete = r.outcome.ok
     for i in range(3):
         m[f"tconv{i}"] = convergence_time(t, r[f"e{i}"]) if complete else None
         m[f"late_e{i}"] = float(np.max(np.abs(r[f"e{i}"][t >= LATE]))) if complete else None
         m[f"late6_e{i}"] = float(np.max(np.abs(r[f"e{i}"][t >= 6.0]))) if complete else None
-    m["tconv_sys"] = max(m[f"tconv{i}"] for i in range(3)) if all(m[f"tconv{i}"] is not None for i in range(3)) else None
+    m["tconv_sys"] = (
+        max(m[f"tconv{i}"] for i in range(3)) if all(m[f"tconv{i}"] is not None for i in range(3)) else None
+    )
     for n in ["q_b", "sigma1", "sigma2", "delta11", "delta12", "delta21", "delta22"]:
         m[f"max_{n}"] = float(np.max(np.abs(r[n])))
         m[f"steady_{n}"] = float(np.max(np.abs(r[n][t >= STEADY]))) if complete else None
@@ -160,6 +176,7 @@ def metrics(r):
 
 
 # ---------------------------------------------------------------------------- claims
+
 
 def fmt(x, unit="", scale=1.0, digits=3):
     if x is None:
@@ -184,58 +201,124 @@ def claims(M, tfix):
         for i, (label, tp) in enumerate(zip(names, times)):
             tm = M[law][f"tconv{i}"]
             ok = tm is not None and abs(tm - tp) <= 0.5
-            measured = fmt(tm, " s") if tm is not None else f"never settles (max on [5.6, 10] s: {M[law][f'late_e{i}']:.4f} rad)"
+            measured = (
+                fmt(tm, " s")
+                if tm is not None
+                else f"never settles (max on [5.6, 10] s: {M[law][f'late_e{i}']:.4f} rad)"
+            )
             remark = "" if ok else ("sooner than the paper" if tm is not None and tm < tp else "")
-            rows.append((f"{law}: error of {label} settles below 0.0199 rad at", f"{tp:g} s", measured,
-                         "abs(t − t_paper) ≤ 0.5 s", "yes" if ok else "no", remark))
+            rows.append(
+                (
+                    f"{law}: error of {label} settles below 0.0199 rad at",
+                    f"{tp:g} s",
+                    measured,
+                    "abs(t − t_paper) ≤ 0.5 s",
+                    "yes" if ok else "no",
+                    remark,
+                )
+            )
     t_i = [M["IFSM"][f"tconv{i}"] for i in range(3)]
     t_s = [M["ISM"][f"tconv{i}"] for i in range(3)]
     sooner = [a is not None and (b is None or a <= b - 0.1) for a, b in zip(t_i, t_s)]
     same = [i for i, (a, b) in enumerate(zip(t_i, t_s)) if a is not None and b is not None and abs(a - b) < 0.1]
-    rows.append(("IFSM converges sooner than ISM (each coordinate)", "3.2/3.0/2.2 vs 4/3.3/2.5 s",
-                 " / ".join(f"{fmt(a, '', 1, 4)} vs {fmt(b, '', 1, 4)}" for a, b in zip(t_i, t_s)) + " s",
-                 "IFSM sooner by ≥ 0.1 s for all three", "yes" if all(sooner) else "no",
-                 (f"{', '.join(names[i] for i in same)}: the same time under both laws (within 0.1 s), set by the "
-                  "hybrid-trajectory generator that both share (K1 = K2 = 4); e_r = q − q_h starts at 0") if same else ""))
+    rows.append(
+        (
+            "IFSM converges sooner than ISM (each coordinate)",
+            "3.2/3.0/2.2 vs 4/3.3/2.5 s",
+            " / ".join(f"{fmt(a, '', 1, 4)} vs {fmt(b, '', 1, 4)}" for a, b in zip(t_i, t_s)) + " s",
+            "IFSM sooner by ≥ 0.1 s for all three",
+            "yes" if all(sooner) else "no",
+            (
+                f"{', '.join(names[i] for i in same)}: the same time under both laws (within 0.1 s), set by the "
+                "hybrid-trajectory generator that both share (K1 = K2 = 4); e_r = q − q_h starts at 0"
+            )
+            if same
+            else "",
+        )
+    )
     for law, bound in (("IFSM", 5.6), ("ISM", 6.0)):
         tm = M[law]["tconv_sys"]
-        rows.append((f"{law}: system convergence time", f"< {bound:g} s", fmt(tm, " s") if tm is not None else "never (q2)",
-                     f"max_i t_i ≤ {bound:g} s", "yes" if tm is not None and tm <= bound else "no", ""))
+        rows.append(
+            (
+                f"{law}: system convergence time",
+                f"< {bound:g} s",
+                fmt(tm, " s") if tm is not None else "never (q2)",
+                f"max_i t_i ≤ {bound:g} s",
+                "yes" if tm is not None and tm <= bound else "no",
+                "",
+            )
+        )
     for law, late in (("IFSM", LATE), ("ISM", 6.0)):
         # "tracks" after the law's own system convergence bound: 5.6 s (IFSM), "< 6 s" (ISM)
         le = [M[law][f"late_e{i}"] if late == LATE else M[law][f"late6_e{i}"] for i in range(3)]
         ok = all(x is not None and x < THRESHOLD for x in le)
-        remark = "" if late == LATE else "over 5.6–10 s: " + " / ".join(fmt(M[law][f"late_e{i}"]) for i in range(3)) + " rad"
-        rows.append((f"{law}: tracks, abs(e_i) < 0.0199 rad for t ≥ {late:g} s", "yes (Figs. 3–5)",
-                     " / ".join(fmt(x) for x in le) + " rad", f"max over {late:g}–10 s < 0.0199 rad", "yes" if ok else "no",
-                     remark))
-    bounds = [("base vibration abs(q_b)", "q_b", 0.015, 0.015, "m", 1.0),
-              ("joint 1 deflection abs(σ1)", "sigma1", 0.2, 0.2, "rad", 1.0),
-              ("joint 2 deflection abs(σ2)", "sigma2", 0.05, 0.05, "rad", 1.0),
-              ("link B1 mode 1 abs(δ11)", "delta11", 2e-3, 5e-3, "mm", 1e3),
-              ("link B1 mode 2 abs(δ12)", "delta12", 0.05e-3, 0.4e-3, "mm", 1e3),
-              ("link B2 mode 1 abs(δ21)", "delta21", 1e-3, 2e-3, "mm", 1e3),
-              ("link B2 mode 2 abs(δ22)", "delta22", 0.02e-3, 0.2e-3, "mm", 1e3)]
+        remark = (
+            "" if late == LATE else "over 5.6–10 s: " + " / ".join(fmt(M[law][f"late_e{i}"]) for i in range(3)) + " rad"
+        )
+        rows.append(
+            (
+                f"{law}: tracks, abs(e_i) < 0.0199 rad for t ≥ {late:g} s",
+                "yes (Figs. 3–5)",
+                " / ".join(fmt(x) for x in le) + " rad",
+                f"max over {late:g}–10 s < 0.0199 rad",
+                "yes" if ok else "no",
+                remark,
+            )
+        )
+    bounds = [
+        ("base vibration abs(q_b)", "q_b", 0.015, 0.015, "m", 1.0),
+        ("joint 1 deflection abs(σ1)", "sigma1", 0.2, 0.2, "rad", 1.0),
+        ("joint 2 deflection abs(σ2)", "sigma2", 0.05, 0.05, "rad", 1.0),
+        ("link B1 mode 1 abs(δ11)", "delta11", 2e-3, 5e-3, "mm", 1e3),
+        ("link B1 mode 2 abs(δ12)", "delta12", 0.05e-3, 0.4e-3, "mm", 1e3),
+        ("link B2 mode 1 abs(δ21)", "delta21", 1e-3, 2e-3, "mm", 1e3),
+        ("link B2 mode 2 abs(δ22)", "delta22", 0.02e-3, 0.2e-3, "mm", 1e3),
+    ]
     for label, key, b_ifsm, b_ism, unit, scale in bounds:
         for law, b in (("IFSM", b_ifsm), ("ISM", b_ism)):
             x, y = M[law][f"max_{key}"], M[law][f"steady_{key}"]
             v_all, v_steady = verdict_le(x, b), verdict_le(y, b)
             verdict = v_all if v_all in ("yes", v_steady) else f"{v_all}; t ≥ {STEADY:g} s: {v_steady}"
-            remark = f"{x / b:.2f}× the bound, in the initial transient" if x > b and v_steady == "yes" else (
-                f"{x / b:.2f}× the bound" if x > b else "")
-            rows.append((f"{law}: {label} ≤", f"{b * scale:g} {unit}",
-                         f"{fmt(x, '', scale)} (t ≥ {STEADY:g} s: {fmt(y, '', scale)}) {unit}",
-                         f"max over 0–10 s (and over {STEADY:g}–10 s) ≤ claimed", verdict, remark))
+            remark = (
+                f"{x / b:.2f}× the bound, in the initial transient"
+                if x > b and v_steady == "yes"
+                else (f"{x / b:.2f}× the bound" if x > b else "")
+            )
+            rows.append(
+                (
+                    f"{law}: {label} ≤",
+                    f"{b * scale:g} {unit}",
+                    f"{fmt(x, '', scale)} (t ≥ {STEADY:g} s: {fmt(y, '', scale)}) {unit}",
+                    f"max over 0–10 s (and over {STEADY:g}–10 s) ≤ claimed",
+                    verdict,
+                    remark,
+                )
+            )
     for law, tp in (("IFSM-NV", 7.0), ("ISM-NV", 2.5)):
         m = M[law]
         td = m["diverged_at"]
         ok = td is not None and abs(td - tp) <= 1.0
         what = f"{m['status']} at {td:.3f} s ({m['variable']})" if td is not None else "did not diverge"
-        rows.append((f"{law} diverges at about", f"{tp:g} s", what, "diverges, abs(t − t_paper) ≤ 1 s",
-                     "yes" if ok else ("no: diverges sooner" if td is not None and td < tp else
-                                       "no: diverges later" if td is not None else "no"),
-                     "the initial torques are ~1e4 N.m: q_h = q_d, so the full 0.5 rad error enters the sliding law"
-                     if law == "IFSM-NV" else ""))
+        rows.append(
+            (
+                f"{law} diverges at about",
+                f"{tp:g} s",
+                what,
+                "diverges, abs(t − t_paper) ≤ 1 s",
+                "yes"
+                if ok
+                else (
+                    "no: diverges sooner"
+                    if td is not None and td < tp
+                    else "no: diverges later"
+                    if td is not None
+                    else "no"
+                ),
+                "the initial torques are ~1e4 N.m: q_h = q_d, so the full 0.5 rad error enters the sliding law"
+                if law == "IFSM-NV"
+                else "",
+            )
+        )
 
     def shift(law, d="d=5"):
         """Change of the upper end of log10||e|| on [5.6, 10] s caused by the disturbance."""
@@ -247,84 +330,172 @@ def claims(M, tfix):
 
     s_ifsm, s_ism = shift("IFSM"), shift("ISM")
     for law, paper, ok, criterion in (
-            ("IFSM", "[−2.5, −1.6] / [−2.5, −1.6]", s_ifsm < 0.3, "upper end moves by < 0.3 (nearly unchanged)"),
-            ("ISM", "[−1.7, −1.6] / [−2, −1.5]", s_ism > s_ifsm, "upper end moves by more than IFSM's (degraded)")):
+        ("IFSM", "[−2.5, −1.6] / [−2.5, −1.6]", s_ifsm < 0.3, "upper end moves by < 0.3 (nearly unchanged)"),
+        ("ISM", "[−1.7, −1.6] / [−2, −1.5]", s_ism > s_ifsm, "upper end moves by more than IFSM's (degraded)"),
+    ):
         remark = f"shift {shift(law):+.2f}"
-        rows.append((f"Fig. 13: {law} log10‖q − q_d‖ on [5.6, 10] s without / with d = 5 N.m", paper,
-                     f"{window(M[law])} / {window(M[law + ' d=5'])}", criterion, "yes" if ok else "no", remark))
+        rows.append(
+            (
+                f"Fig. 13: {law} log10‖q − q_d‖ on [5.6, 10] s without / with d = 5 N.m",
+                paper,
+                f"{window(M[law])} / {window(M[law + ' d=5'])}",
+                criterion,
+                "yes" if ok else "no",
+                remark,
+            )
+        )
     for law in ("IFSM", "ISM"):
-        rows.append((f"(check) {law} with d = 5 sin(t) N.m instead", "—",
-                     f"{window(M[law + ' d=5sin(t)'])}, shift {shift(law, 'd=5sin(t)'):+.2f}", "as above", "—", ""))
-    rows.append(("T_fixed, Eq. (35), at the printed gains", "3.8958 s", f"{tfix['paper']:.4f} s", "abs(Δ) ≤ 5e-5 s",
-                 "yes" if abs(tfix["paper"] - 3.8958) <= 5e-5 else "no",
-                 f"the formula gives {tfix['beta2=3']:.4f} s with β2 = 3 (a misprint of β2 or of T)"))
+        rows.append(
+            (
+                f"(check) {law} with d = 5 sin(t) N.m instead",
+                "—",
+                f"{window(M[law + ' d=5sin(t)'])}, shift {shift(law, 'd=5sin(t)'):+.2f}",
+                "as above",
+                "—",
+                "",
+            )
+        )
+    rows.append(
+        (
+            "T_fixed, Eq. (35), at the printed gains",
+            "3.8958 s",
+            f"{tfix['paper']:.4f} s",
+            "abs(Δ) ≤ 5e-5 s",
+            "yes" if abs(tfix["paper"] - 3.8958) <= 5e-5 else "no",
+            f"the formula gives {tfix['beta2=3']:.4f} s with β2 = 3 (a misprint of β2 or of T)",
+        )
+    )
     return rows
 
 
 def claims_markdown(rows, M, tfix, timing, command):
-    out = ["# Claims of Fu, Ai & Chen (2021), Sec. 5, measured on dist/*.fmu", "",
-           f"Generated by `{command}` ({time.strftime('%Y-%m-%d %H:%M')}): both FMUs through FMPy "
-           f"(spacerobot.cosim), {STOP:g} s at a {STEP * 1e3:g} ms communication step, controller at its default gains "
-           "(ISM: the paper's λ = 1, ε = 2, with a boundary layer φ = 0.02 rad/s).",
-           "Convergence time of a coordinate: the first time after which abs(e_i) = abs(q_i − q_d,i) stays below "
-           "0.0199 rad up to 10 s. Maxima are over the whole run (0–10 s) and, in brackets, over "
-           f"{STEADY:g}–10 s (after the initial transient). Disturbance: constant 5 N.m on d0, d1, d2.", "",
-           "| # | claim | paper | measured | criterion | reproduced | remark |", "|---|---|---|---|---|---|---|"]
+    out = [
+        "# Claims of Fu, Ai & Chen (2021), Sec. 5, measured on dist/*.fmu",
+        "",
+        f"Generated by `{command}` ({time.strftime('%Y-%m-%d %H:%M')}): both FMUs through FMPy "
+        f"(spacerobot.cosim), {STOP:g} s at a {STEP * 1e3:g} ms communication step, controller at its default gains "
+        "(ISM: the paper's λ = 1, ε = 2, with a boundary layer φ = 0.02 rad/s).",
+        "Convergence time of a coordinate: the first time after which abs(e_i) = abs(q_i − q_d,i) stays below "
+        "0.0199 rad up to 10 s. Maxima are over the whole run (0–10 s) and, in brackets, over "
+        f"{STEADY:g}–10 s (after the initial transient). Disturbance: constant 5 N.m on d0, d1, d2.",
+        "",
+        "| # | claim | paper | measured | criterion | reproduced | remark |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for i, row in enumerate(rows, 1):
         out.append(f"| {i} | " + " | ".join(str(x) for x in row) + " |")
-    out += ["", "## Initial torques and peaks", "",
-            "| run | τ(0) = (τ0, τm1, τm2) [N.m] | max abs τ [N.m] | max abs q_b [m] | max abs σ1 [rad] | outcome |", "|---|---|---|---|---|---|"]
+    out += [
+        "",
+        "## Initial torques and peaks",
+        "",
+        "| run | τ(0) = (τ0, τm1, τm2) [N.m] | max abs τ [N.m] | max abs q_b [m] | max abs σ1 [rad] | outcome |",
+        "|---|---|---|---|---|---|",
+    ]
     for name in MODES:
         m = M[name]
-        out.append(f"| {name} | " + ", ".join(f"{x:.1f}" for x in m["tau_initial"]) +
-                   f" | {m['max_tau']:.4g} | {m['max_q_b']:.4g} | {m['max_sigma1']:.3g} | {m['status']}"
-                   + (f" at {m['diverged_at']:.3f} s ({m['variable']})" if m["diverged_at"] is not None else "") + " |")
-    out += ["", "## Where the tracking error is: e = e_r + e_h (e_r = q − q_h, sliding law; e_h = q_h − q_d, hybrid trajectory)", "",
-            "| run | max abs e_r, 0–10 s [rad] | max abs e_r, 5.6–10 s [rad] | max abs e_h, 5.6–10 s [rad] |", "|---|---|---|---|"]
+        out.append(
+            f"| {name} | "
+            + ", ".join(f"{x:.1f}" for x in m["tau_initial"])
+            + f" | {m['max_tau']:.4g} | {m['max_q_b']:.4g} | {m['max_sigma1']:.3g} | {m['status']}"
+            + (f" at {m['diverged_at']:.3f} s ({m['variable']})" if m["diverged_at"] is not None else "")
+            + " |"
+        )
+    out += [
+        "",
+        "## Where the tracking error is: e = e_r + e_h "
+        "(e_r = q − q_h, sliding law; e_h = q_h − q_d, hybrid trajectory)",
+        "",
+        "| run | max abs e_r, 0–10 s [rad] | max abs e_r, 5.6–10 s [rad] | max abs e_h, 5.6–10 s [rad] |",
+        "|---|---|---|---|",
+    ]
     for name in ("IFSM", "ISM"):
         m = M[name]
-        out.append(f"| {name} | " + " / ".join(fmt(m[f'max_er{i}']) for i in range(3)) + " | "
-                   + " / ".join(fmt(m[f'late_er{i}']) for i in range(3)) + " | "
-                   + " / ".join(fmt(m[f'late_eh{i}']) for i in range(3)) + " |")
-    out += ["", "## Torque oscillation in the steady state (τm1 minus its 0.2 s moving average, 5–10 s)", "",
-            "| run | amplitude [N.m] | dominant frequency [Hz] |", "|---|---|---|"]
+        out.append(
+            f"| {name} | "
+            + " / ".join(fmt(m[f"max_er{i}"]) for i in range(3))
+            + " | "
+            + " / ".join(fmt(m[f"late_er{i}"]) for i in range(3))
+            + " | "
+            + " / ".join(fmt(m[f"late_eh{i}"]) for i in range(3))
+            + " |"
+        )
+    out += [
+        "",
+        "## Torque oscillation in the steady state (τm1 minus its 0.2 s moving average, 5–10 s)",
+        "",
+        "| run | amplitude [N.m] | dominant frequency [Hz] |",
+        "|---|---|---|",
+    ]
     for name in ("IFSM", "ISM"):
         a, f = M[name]["osc_tau_m1"]
         out.append(f"| {name} | {a:.3g} | {f:.3g} |")
-    out += ["", "## ISM's boundary layer φ (sgn(s) replaced by sat(s/φ); the FMU's default 0.02 rad/s)", "",
-            "| φ [rad/s] | outcome | max abs e_i, t ≥ 6 s [rad] | τm1 oscillation, 5–10 s: amplitude [N.m] at [Hz] | "
-            "peak-to-peak of τm1 per second, 0–1 s … 9–10 s [N.m] |", "|---|---|---|---|---|"]
+    out += [
+        "",
+        "## ISM's boundary layer φ (sgn(s) replaced by sat(s/φ); the FMU's default 0.02 rad/s)",
+        "",
+        "| φ [rad/s] | outcome | max abs e_i, t ≥ 6 s [rad] | τm1 oscillation, 5–10 s: amplitude [N.m] at [Hz] | "
+        "peak-to-peak of τm1 per second, 0–1 s … 9–10 s [N.m] |",
+        "|---|---|---|---|---|",
+    ]
     for phi, name in sorted([(0.02, "ISM")] + [(phi, f"ISM phi={phi:g}") for phi in BOUNDARY_LAYERS]):
         m = M[name]
         if m["status"] != "ok":
             out.append(f"| {phi:g} | {m['status']} at {m['diverged_at']:.3f} s ({m['variable']}) | — | — | — |")
             continue
         a, f = m["osc_tau_m1"]
-        out.append(f"| {phi:g} | ok | " + " / ".join(fmt(m[f"late6_e{i}"]) for i in range(3))
-                   + f" | {a:.3g} at {f:.3g} | " + " ".join(f"{x:.0f}" for x in m["p2p_tau_m1"]) + " |")
-    out += ["", "## Communication step (zero-order hold of the controller over a step)", "",
-            "| run | outcome | max abs e_i, t ≥ 5.6 s [rad] | max abs τ [N.m] | max abs σ1 [rad] | max abs q_b [m] |", "|---|---|---|---|---|---|"]
+        out.append(
+            f"| {phi:g} | ok | "
+            + " / ".join(fmt(m[f"late6_e{i}"]) for i in range(3))
+            + f" | {a:.3g} at {f:.3g} | "
+            + " ".join(f"{x:.0f}" for x in m["p2p_tau_m1"])
+            + " |"
+        )
+    out += [
+        "",
+        "## Communication step (zero-order hold of the controller over a step)",
+        "",
+        "| run | outcome | max abs e_i, t ≥ 5.6 s [rad] | max abs τ [N.m] | max abs σ1 [rad] | max abs q_b [m] |",
+        "|---|---|---|---|---|---|",
+    ]
     for law in ("IFSM", "ISM"):
         for h in ("", " h=2ms", " h=5ms", " h=10ms"):
             m = M[law + h]
             late = " / ".join(fmt(m[f"late_e{i}"], "", 1, 3) for i in range(3)) if m["status"] == "ok" else "—"
-            outc = m["status"] + (f" at {m['diverged_at']:.3f} s ({m['variable']})" if m["diverged_at"] is not None else "")
-            out.append(f"| {law}{h or ' h=1ms'} | {outc} | {late} | {m['max_tau']:.4g} | {m['max_sigma1']:.3g} | {m['max_q_b']:.4g} |")
-    out += ["", "## Model uncertainty (IFSM; controller nominal m0, EI1 = EI2 scaled, plant at the paper's values)", "",
-            "| nominal | outcome | max abs e_i, t ≥ 5.6 s [rad] | t_conv system [s] | max abs q_b [m] | max abs σ1 [rad] |", "|---|---|---|---|---|---|"]
+            outc = m["status"] + (
+                f" at {m['diverged_at']:.3f} s ({m['variable']})" if m["diverged_at"] is not None else ""
+            )
+            out.append(
+                f"| {law}{h or ' h=1ms'} | {outc} | {late} | {m['max_tau']:.4g} | {m['max_sigma1']:.3g} "
+                f"| {m['max_q_b']:.4g} |"
+            )
+    out += [
+        "",
+        "## Model uncertainty (IFSM; controller nominal m0, EI1 = EI2 scaled, plant at the paper's values)",
+        "",
+        "| nominal | outcome | max abs e_i, t ≥ 5.6 s [rad] | t_conv system [s] | max abs q_b [m] | max abs σ1 [rad] |",
+        "|---|---|---|---|---|---|",
+    ]
     for label in ["exact"] + list(uncertainty_cases()):
         m = M["IFSM" if label == "exact" else f"IFSM {label}"]
         late = " / ".join(fmt(m[f"late_e{i}"], "", 1, 3) for i in range(3)) if m["status"] == "ok" else "—"
         outc = m["status"] + (f" at {m['diverged_at']:.3f} s ({m['variable']})" if m["diverged_at"] is not None else "")
-        out.append(f"| {label} | {outc} | {late} | {fmt(m['tconv_sys'])} | {m['max_q_b']:.4g} | {m['max_sigma1']:.3g} |")
-    out += ["", "## Run times", "",
-            f"Each 10 s run (10,000 communication steps of both FMUs at 1 ms): {timing['per_run']}.",
-            f"Whole script: {timing['total']:.1f} s ({timing['runs']:.1f} s in {timing['n_runs']} runs, "
-            f"{timing['plots']:.1f} s plotting).", ""]
+        out.append(
+            f"| {label} | {outc} | {late} | {fmt(m['tconv_sys'])} | {m['max_q_b']:.4g} | {m['max_sigma1']:.3g} |"
+        )
+    out += [
+        "",
+        "## Run times",
+        "",
+        f"Each 10 s run (10,000 communication steps of both FMUs at 1 ms): {timing['per_run']}.",
+        f"Whole script: {timing['total']:.1f} s ({timing['runs']:.1f} s in {timing['n_runs']} runs, "
+        f"{timing['plots']:.1f} s plotting).",
+        "",
+    ]
     return "\n".join(out)
 
 
 # ---------------------------------------------------------------------------- figures
+
 
 def save(fig, path):
     """PNG at 90 dpi, quantised to a 256-colour palette (a third of the size, for docs/figures/)."""
@@ -338,8 +509,17 @@ def save(fig, path):
 def _mark_end(ax, r, label, color):
     if not r.outcome.ok:
         ax.axvline(r.outcome.time, color=color, ls=":", lw=1)
-        ax.text(r.outcome.time, 0.97, f" {label}: {r.outcome.status} at {r.outcome.time:.2f} s ({r.outcome.variable})",
-                transform=ax.get_xaxis_transform(), va="top", ha="left", fontsize=7, color=color, rotation=0)
+        ax.text(
+            r.outcome.time,
+            0.97,
+            f" {label}: {r.outcome.status} at {r.outcome.time:.2f} s ({r.outcome.variable})",
+            transform=ax.get_xaxis_transform(),
+            va="top",
+            ha="left",
+            fontsize=7,
+            color=color,
+            rotation=0,
+        )
 
 
 def _limits(ax, arrays, margin=0.25, minimum=None):
@@ -374,9 +554,11 @@ def fig_pair(R, key, ylabel, title, path, scale=1.0, desired=None):
 def fig13(R, path):
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), sharey=True)
     for ax, law in zip(axes, ("IFSM", "ISM")):
-        for name, style, label in ((law, dict(color="C0", lw=1.2), "without d"),
-                                   (f"{law} d=5", dict(color="C3", lw=1), "d = 5 N.m (constant)"),
-                                   (f"{law} d=5sin(t)", dict(color="C2", lw=0.8, alpha=0.7), "d = 5 sin(t) N.m")):
+        for name, style, label in (
+            (law, dict(color="C0", lw=1.2), "without d"),
+            (f"{law} d=5", dict(color="C3", lw=1), "d = 5 N.m (constant)"),
+            (f"{law} d=5sin(t)", dict(color="C2", lw=0.8, alpha=0.7), "d = 5 sin(t) N.m"),
+        ):
             r = R[name]
             n = np.linalg.norm(np.vstack([r["e0"], r["e1"], r["e2"]]), axis=0)
             ax.plot(r.time, np.log10(np.maximum(n, 1e-12)), label=label, **style)
@@ -387,7 +569,10 @@ def fig13(R, path):
         ax.grid(True, alpha=0.3)
         ax.legend(loc="upper right", fontsize=8)
     axes[0].set_ylabel("log10 ‖q − q_d‖ [log rad]")
-    fig.suptitle("Fig. 13: error convergence rate log10‖q − q_d‖ with and without the disturbance (dotted: 0.0199 rad)", fontsize=11)
+    fig.suptitle(
+        "Fig. 13: error convergence rate log10‖q − q_d‖ with and without the disturbance (dotted: 0.0199 rad)",
+        fontsize=11,
+    )
     fig.tight_layout()
     save(fig, path)
 
@@ -398,8 +583,14 @@ def fig_step(R, path):
         for i, h in enumerate(("", " h=2ms", " h=5ms", " h=10ms")):
             r = R[law + h]
             n = np.linalg.norm(np.vstack([r["e0"], r["e1"], r["e2"]]), axis=0)
-            ax.plot(r.time, np.log10(np.maximum(n, 1e-12)), color=f"C{i}", lw=1,
-                    label=f"h = {h.strip()[2:] or '1ms'}" + ("" if r.outcome.ok else f" ({r.outcome.status} at {r.outcome.time:.2f} s)"))
+            ax.plot(
+                r.time,
+                np.log10(np.maximum(n, 1e-12)),
+                color=f"C{i}",
+                lw=1,
+                label=f"h = {h.strip()[2:] or '1ms'}"
+                + ("" if r.outcome.ok else f" ({r.outcome.status} at {r.outcome.time:.2f} s)"),
+            )
         ax.set_xlim(0, STOP)
         ax.set_ylim(-3, 1.5)
         ax.set_xlabel("time [s]")
@@ -432,7 +623,9 @@ def fig_uncertainty(R, path):
         ax.set_xlabel("time [s]")
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="upper right", fontsize=7, ncol=2)
-    fig.suptitle("IFSM with the controller's nominal m0 and EI1 = EI2 off by ±20 % (plant at the paper's values)", fontsize=11)
+    fig.suptitle(
+        "IFSM with the controller's nominal m0 and EI1 = EI2 off by ±20 % (plant at the paper's values)", fontsize=11
+    )
     fig.tight_layout()
     save(fig, path)
 
@@ -454,13 +647,18 @@ def figures(R, out):
     for name, key, ylabel, title, scale, desired in specs:
         fig_pair(R, key, ylabel, title, out / name, scale, desired)
         paths.append(out / name)
-    for name, f in (("fig13.png", fig13), ("fig14_comm_step.png", fig_step), ("fig15_uncertainty.png", fig_uncertainty)):
+    for name, f in (
+        ("fig13.png", fig13),
+        ("fig14_comm_step.png", fig_step),
+        ("fig15_uncertainty.png", fig_uncertainty),
+    ):
         f(R, out / name)
         paths.append(out / name)
     return paths
 
 
 # ---------------------------------------------------------------------------- main
+
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -474,8 +672,10 @@ def main(argv=None):
     start = time.perf_counter()
 
     with Master(args.plant, args.controller, quiet=True) as master:
-        print(f"wired {len(master.wired)} variables by name; unwired inputs: "
-              + "; ".join(f"{r}: {', '.join(n) or 'none'}" for r, n in master.unwired_by_wiring.items()))
+        print(
+            f"wired {len(master.wired)} variables by name; unwired inputs: "
+            + "; ".join(f"{r}: {', '.join(n) or 'none'}" for r, n in master.unwired_by_wiring.items())
+        )
         R = run_all(master)
         tfix = {"paper": t_fixed(master), "beta2=3": t_fixed(master, beta2=3.0)}
     t_runs = time.perf_counter() - start
@@ -487,8 +687,14 @@ def main(argv=None):
 
     walls = [R[n].wall_time for n in ("IFSM", "ISM", "IFSM d=5", "ISM d=5")]
     fmu = [sum(R[n].fmu_time.values()) for n in ("IFSM", "ISM", "IFSM d=5", "ISM d=5")]
-    timing = {"per_run": f"{min(walls):.2f}–{max(walls):.2f} s wall, of which {min(fmu):.2f}–{max(fmu):.2f} s inside FMU calls",
-              "runs": t_runs, "plots": t_plots, "n_runs": len(R) + 2, "total": time.perf_counter() - start}
+    timing = {
+        "per_run": f"{min(walls):.2f}–{max(walls):.2f} s wall, "
+        f"of which {min(fmu):.2f}–{max(fmu):.2f} s inside FMU calls",
+        "runs": t_runs,
+        "plots": t_plots,
+        "n_runs": len(R) + 2,
+        "total": time.perf_counter() - start,
+    }
     rows = claims(M, tfix)
     command = f"spacerobot-reproduce --out {args.out}" + (f" --docs {args.docs}" if args.docs else "")
     text = claims_markdown(rows, M, tfix, timing, command)

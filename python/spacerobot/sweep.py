@@ -56,7 +56,6 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-
 import numpy as np  # noqa: E402
 
 from spacerobot import CONTROLLER_FMU, PLANT_FMU  # noqa: E402
@@ -74,28 +73,53 @@ TORQUES = ("tau0", "tau_m1", "tau_m2")
 RECORD = ["e0", "e1", "e2", "q_b", *LINK_MODES, *TORQUES]
 
 OUTCOME_COLUMNS = ["status", "t_end", "fmu", "variable"]
-METRIC_COLUMNS = (["tconv0", "tconv1", "tconv2", "tconv", "late_e0", "late_e1", "late_e2", "late_e", "final_e",
-                   "max_q_b", "steady_q_b"] + [f"steady_{n}" for n in LINK_MODES] + ["max_tau", "steady_tau"])
+METRIC_COLUMNS = (
+    [
+        "tconv0",
+        "tconv1",
+        "tconv2",
+        "tconv",
+        "late_e0",
+        "late_e1",
+        "late_e2",
+        "late_e",
+        "final_e",
+        "max_q_b",
+        "steady_q_b",
+    ]
+    + [f"steady_{n}" for n in LINK_MODES]
+    + ["max_tau", "steady_tau"]
+)
 # Not deterministic across machines / clusters (excluded from comparisons):
 INFO_COLUMNS = ["message", "wall", "worker", "instance_run"]
 
 
 # ---------------------------------------------------------------------------- cases
 
+
 def nominal_parameters(controller: str = CONTROLLER) -> dict[str, float]:
     """The controller's `nominal_*` Real parameters and their defaults, in model-description order."""
     from fmpy import read_model_description
 
     md = read_model_description(controller)
-    out = {v.name: float(v.start) for v in md.modelVariables
-           if v.name.startswith("nominal_") and v.type == "Real" and v.causality == "parameter"}
+    out = {
+        v.name: float(v.start)
+        for v in md.modelVariables
+        if v.name.startswith("nominal_") and v.type == "Real" and v.causality == "parameter"
+    }
     if not out:
         raise ValueError(f"{controller} has no nominal_* Real parameters")
     return out
 
 
-def draw_case(seed: int, index: int, nominal: dict[str, float], spread: float = SPREAD, d_max: float = D_MAX,
-              disturbance: str = "constant") -> dict:
+def draw_case(
+    seed: int,
+    index: int,
+    nominal: dict[str, float],
+    spread: float = SPREAD,
+    d_max: float = D_MAX,
+    disturbance: str = "constant",
+) -> dict:
     """Case `index`: a function of (seed, index) (and of the fixed settings) only."""
     if disturbance not in DISTURBANCES:
         raise ValueError(f"disturbance must be one of {DISTURBANCES}, not {disturbance!r}")
@@ -185,8 +209,12 @@ def case_metrics(r) -> dict:
         x = r[name] if t0 is None else r[name][t >= t0]
         return float(np.max(np.abs(x))) if len(x) else nan
 
-    m = {"status": r.outcome.status, "t_end": float(r.outcome.time if r.outcome.time is not None else t[-1]),
-         "fmu": r.outcome.fmu or "", "variable": r.outcome.variable or ""}
+    m = {
+        "status": r.outcome.status,
+        "t_end": float(r.outcome.time if r.outcome.time is not None else t[-1]),
+        "fmu": r.outcome.fmu or "",
+        "variable": r.outcome.variable or "",
+    }
     for i in range(3):
         tc = convergence_time(t, r[f"e{i}"]) if complete else None
         m[f"tconv{i}"] = nan if tc is None else tc
@@ -205,8 +233,9 @@ def case_metrics(r) -> dict:
     return m
 
 
-def run_case(plant: str, controller: str, case: dict, stop_time: float = STOP, step: float = STEP,
-             reuse: bool = True) -> dict:
+def run_case(
+    plant: str, controller: str, case: dict, stop_time: float = STOP, step: float = STEP, reuse: bool = True
+) -> dict:
     """One closed loop: the drawn nominal parameters into the controller (mode IFSM), the
     disturbance into d0..d2; the row of the CSV. Never raises for a failing case."""
     row = dict(case)
@@ -220,8 +249,13 @@ def run_case(plant: str, controller: str, case: dict, stop_time: float = STOP, s
             master = Master(plant, controller, quiet=True)
             run, instance_run = master.run, 1
         try:
-            r = run(stop_time=stop_time, step=step, start_values={"controller": {"mode": "IFSM", **params}},
-                    record=RECORD, disturbance=disturbance_of(case))
+            r = run(
+                stop_time=stop_time,
+                step=step,
+                start_values={"controller": {"mode": "IFSM", **params}},
+                record=RECORD,
+                disturbance=disturbance_of(case),
+            )
         finally:
             if not reuse:
                 master.close()
@@ -233,8 +267,9 @@ def run_case(plant: str, controller: str, case: dict, stop_time: float = STOP, s
             for key in [k for k in sessions if k[:2] == (plant, controller)]:
                 _forget(sessions, key)
         row.update({c: float("nan") for c in METRIC_COLUMNS})
-        row.update(status="exception", t_end=float("nan"), fmu="", variable="",
-                   message=f"{type(e).__name__}: {e}"[:300])
+        row.update(
+            status="exception", t_end=float("nan"), fmu="", variable="", message=f"{type(e).__name__}: {e}"[:300]
+        )
         instance_run = 0
     row["wall"] = time.perf_counter() - t0
     row["worker"] = f"{os.uname().nodename}:{os.getpid()}"
@@ -243,6 +278,7 @@ def run_case(plant: str, controller: str, case: dict, stop_time: float = STOP, s
 
 
 # ---------------------------------------------------------------------------- Dask
+
 
 def task(name, *args, **kw):
     """What a worker runs: the function `name` of this module (every worker imports the
@@ -268,8 +304,13 @@ def connect(scheduler: str | None = None, n_workers: int | None = None):
     if scheduler:
         client = Client(scheduler, timeout="30s")
     else:
-        cluster = LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                               dashboard_address=":0", silence_logs=logging.ERROR)  # a free port
+        cluster = LocalCluster(
+            n_workers=n_workers or os.cpu_count() or 1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.ERROR,
+        )  # a free port
         client = Client(cluster)
     try:
         yield client
@@ -285,8 +326,18 @@ class SweepResult:
     info: dict = field(default_factory=dict)
 
 
-def run_cases(client, cases, plant=PLANT, controller=CONTROLLER, stop_time=STOP, step=STEP, progress=True,
-              wait_for_workers=1, timeout=60.0, run_timeout=None) -> SweepResult:
+def run_cases(
+    client,
+    cases,
+    plant=PLANT,
+    controller=CONTROLLER,
+    stop_time=STOP,
+    step=STEP,
+    progress=True,
+    wait_for_workers=1,
+    timeout=60.0,
+    run_timeout=None,
+) -> SweepResult:
     """Run `cases` as one task each on `client`'s workers; rows in case order.
 
     timeout: for the first worker to be there; run_timeout: for all the cases (None: no
@@ -301,8 +352,12 @@ def run_cases(client, cases, plant=PLANT, controller=CONTROLLER, stop_time=STOP,
         raise FileNotFoundError(f"FMUs missing on workers (paths must be valid there): {bad}")
     tag = uuid.uuid4().hex[:8]
     t0 = time.perf_counter()
-    futures = {client.submit(task, "run_case", plant, controller, case, stop_time, step,
-                             key=f"sweep-{tag}-{case['index']}", pure=False): case for case in cases}
+    futures = {
+        client.submit(
+            task, "run_case", plant, controller, case, stop_time, step, key=f"sweep-{tag}-{case['index']}", pure=False
+        ): case
+        for case in cases
+    }
     rows = {}
     bar = None
     if progress:
@@ -315,9 +370,18 @@ def run_cases(client, cases, plant=PLANT, controller=CONTROLLER, stop_time=STOP,
             try:
                 row = future.result()
             except Exception as e:  # the worker process died (e.g. a crash inside an FMU) or similar
-                row = dict(case, **{c: float("nan") for c in METRIC_COLUMNS}, status="exception",
-                           t_end=float("nan"), fmu="", variable="", message=f"{type(e).__name__}: {e}"[:300],
-                           wall=float("nan"), worker="", instance_run=0)
+                row = dict(
+                    case,
+                    **{c: float("nan") for c in METRIC_COLUMNS},
+                    status="exception",
+                    t_end=float("nan"),
+                    fmu="",
+                    variable="",
+                    message=f"{type(e).__name__}: {e}"[:300],
+                    wall=float("nan"),
+                    worker="",
+                    instance_run=0,
+                )
             rows[row["index"]] = row
             future.release()
             if bar is not None:
@@ -331,35 +395,68 @@ def run_cases(client, cases, plant=PLANT, controller=CONTROLLER, stop_time=STOP,
     wall = time.perf_counter() - t0
     ordered = [rows[c["index"]] for c in cases]
     simulated = float(sum(r["t_end"] for r in ordered if not math.isnan(r["t_end"])))
-    info = {"workers": len(checks), "simulated": simulated,  # workers: those there at the start
-            "worker_processes": sorted(f"{c['host']}:{c['pid']}" for c in checks.values()),
-            "wall": wall, "runs_per_s": len(cases) / wall if wall > 0 else float("nan"),
-            "stop_time": stop_time, "step": step, "plant": plant, "controller": controller}
+    info = {
+        "workers": len(checks),
+        "simulated": simulated,  # workers: those there at the start
+        "worker_processes": sorted(f"{c['host']}:{c['pid']}" for c in checks.values()),
+        "wall": wall,
+        "runs_per_s": len(cases) / wall if wall > 0 else float("nan"),
+        "stop_time": stop_time,
+        "step": step,
+        "plant": plant,
+        "controller": controller,
+    }
     return SweepResult(ordered, info)
 
 
-def sweep(runs: int, seed: int = 0, first: int = 0, plant: str = PLANT, controller: str = CONTROLLER,
-          stop_time: float = STOP, step: float = STEP, spread: float = SPREAD, d_max: float = D_MAX,
-          disturbance: str = "constant", scheduler: str | None = None, n_workers: int | None = None,
-          progress: bool = True, run_timeout: float | None = None) -> SweepResult:
+def sweep(
+    runs: int,
+    seed: int = 0,
+    first: int = 0,
+    plant: str = PLANT,
+    controller: str = CONTROLLER,
+    stop_time: float = STOP,
+    step: float = STEP,
+    spread: float = SPREAD,
+    d_max: float = D_MAX,
+    disturbance: str = "constant",
+    scheduler: str | None = None,
+    n_workers: int | None = None,
+    progress: bool = True,
+    run_timeout: float | None = None,
+) -> SweepResult:
     """Cases first .. first+runs-1 of `seed`, on a LocalCluster or on `scheduler` (same code path)."""
     cases = draw_cases(runs, seed, first, controller, spread=spread, d_max=d_max, disturbance=disturbance)
     t0 = time.perf_counter()
     with connect(scheduler, n_workers) as client:
         result = run_cases(client, cases, plant, controller, stop_time, step, progress, run_timeout=run_timeout)
-    result.info.update(seed=seed, first=first, spread=spread, d_max=d_max, disturbance=disturbance,
-                       scheduler=scheduler or f"LocalCluster({n_workers or os.cpu_count()} workers)",
-                       total_wall=time.perf_counter() - t0)
+    result.info.update(
+        seed=seed,
+        first=first,
+        spread=spread,
+        d_max=d_max,
+        disturbance=disturbance,
+        scheduler=scheduler or f"LocalCluster({n_workers or os.cpu_count()} workers)",
+        total_wall=time.perf_counter() - t0,
+    )
     return result
 
 
 # ---------------------------------------------------------------------------- outputs
 
+
 def columns(rows):
     first = rows[0]
     params = [k for k in first if k.startswith("nominal_")]
-    return (["index", "seed"] + params + ["d_shape"] + [f"{n}_amp" for n in D_INPUTS] + OUTCOME_COLUMNS
-            + METRIC_COLUMNS + INFO_COLUMNS)
+    return (
+        ["index", "seed"]
+        + params
+        + ["d_shape"]
+        + [f"{n}_amp" for n in D_INPUTS]
+        + OUTCOME_COLUMNS
+        + METRIC_COLUMNS
+        + INFO_COLUMNS
+    )
 
 
 def _cell(x):
@@ -412,36 +509,56 @@ def summary_markdown(result: SweepResult, command: str) -> str:
         counts[outcome_label(r)] = counts.get(outcome_label(r), 0) + 1
     tconv = _arr(ok, "tconv")
     late = _arr(ok, "late_e")
-    out = ["# Monte Carlo sweep of the closed loop (IFSM)", "",
-           f"`{command}` ({time.strftime('%Y-%m-%d %H:%M')}): {n} cases (index {info['first']} … "
-           f"{info['first'] + n - 1}, seed {info['seed']}), {info['stop_time']:g} s at a {info['step'] * 1e3:g} ms "
-           f"step; every controller nominal_* parameter uniform within ±{info['spread'] * 100:g} % of its default "
-           f"(plant at the paper's values); disturbance on d0, d1, d2: {info['disturbance']}, amplitude uniform in "
-           f"[0, {info['d_max']:g}] N.m per channel.",
-           f"Dask: {info['scheduler']}, {info['workers']} worker processes; {info['wall']:.1f} s for the runs "
-           f"({info['runs_per_s']:.2f} runs/s; {info['simulated']:.0f} s simulated, as the runs that are discarded "
-           f"stop early: {info['simulated'] / info['wall']:.1f} simulated s per s), {info['total_wall']:.1f} s "
-           "including the cluster's start.", "",
-           "## Outcomes", "", "| outcome | cases | share |", "|---|---|---|"]
+    out = [
+        "# Monte Carlo sweep of the closed loop (IFSM)",
+        "",
+        f"`{command}` ({time.strftime('%Y-%m-%d %H:%M')}): {n} cases (index {info['first']} … "
+        f"{info['first'] + n - 1}, seed {info['seed']}), {info['stop_time']:g} s at a {info['step'] * 1e3:g} ms "
+        f"step; every controller nominal_* parameter uniform within ±{info['spread'] * 100:g} % of its default "
+        f"(plant at the paper's values); disturbance on d0, d1, d2: {info['disturbance']}, amplitude uniform in "
+        f"[0, {info['d_max']:g}] N.m per channel.",
+        f"Dask: {info['scheduler']}, {info['workers']} worker processes; {info['wall']:.1f} s for the runs "
+        f"({info['runs_per_s']:.2f} runs/s; {info['simulated']:.0f} s simulated, as the runs that are discarded "
+        f"stop early: {info['simulated'] / info['wall']:.1f} simulated s per s), {info['total_wall']:.1f} s "
+        "including the cluster's start.",
+        "",
+        "## Outcomes",
+        "",
+        "| outcome | cases | share |",
+        "|---|---|---|",
+    ]
     for label, c in sorted(counts.items(), key=lambda kv: -kv[1]):
         out.append(f"| {label} | {c} | {100 * c / n:.1f} % |")
     settled = int(np.sum(~np.isnan(tconv)))
     tracks = int(np.sum(late < THRESHOLD))
-    track = (f"{tracks} track (max |e_i| < {THRESHOLD} rad for t ≥ {LATE:g} s)" if info["stop_time"] > LATE
-             else f"none has a late error (the runs end before {LATE:g} s)")
-    out += ["", f"Of the {len(ok)} runs that reached the stop time, {settled} settle (all |e_i| below "
-            f"{THRESHOLD} rad up to the end) and {track}.", ""]
+    track = (
+        f"{tracks} track (max |e_i| < {THRESHOLD} rad for t ≥ {LATE:g} s)"
+        if info["stop_time"] > LATE
+        else f"none has a late error (the runs end before {LATE:g} s)"
+    )
+    out += [
+        "",
+        f"Of the {len(ok)} runs that reached the stop time, {settled} settle (all |e_i| below "
+        f"{THRESHOLD} rad up to the end) and {track}.",
+        "",
+    ]
     if ok:
-        out += ["## Percentiles over the runs that reached the stop time", "",
-                "| metric | unit | min | 5 % | 50 % | 95 % | max | n |", "|---|---|---|---|---|---|---|---|"]
-        for key, unit, what in (("tconv", "s", "convergence time max_i t_i (settled runs)"),
-                                ("late_e", "rad", f"late tracking error max_i max_(t≥{LATE:g} s) |e_i|"),
-                                ("final_e", "rad", "final tracking error max_i |e_i(T)|"),
-                                ("max_q_b", "m", "peak base vibration max |q_b|"),
-                                ("steady_q_b", "m", f"max |q_b|, t ≥ {STEADY:g} s"),
-                                *((f"steady_{k}", "m", f"max |{k}|, t ≥ {STEADY:g} s") for k in LINK_MODES),
-                                ("max_tau", "N.m", "peak torque max |τ|"),
-                                ("steady_tau", "N.m", f"max |τ|, t ≥ {STEADY:g} s")):
+        out += [
+            "## Percentiles over the runs that reached the stop time",
+            "",
+            "| metric | unit | min | 5 % | 50 % | 95 % | max | n |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for key, unit, what in (
+            ("tconv", "s", "convergence time max_i t_i (settled runs)"),
+            ("late_e", "rad", f"late tracking error max_i max_(t≥{LATE:g} s) |e_i|"),
+            ("final_e", "rad", "final tracking error max_i |e_i(T)|"),
+            ("max_q_b", "m", "peak base vibration max |q_b|"),
+            ("steady_q_b", "m", f"max |q_b|, t ≥ {STEADY:g} s"),
+            *((f"steady_{k}", "m", f"max |{k}|, t ≥ {STEADY:g} s") for k in LINK_MODES),
+            ("max_tau", "N.m", "peak torque max |τ|"),
+            ("steady_tau", "N.m", f"max |τ|, t ≥ {STEADY:g} s"),
+        ):
             x = _arr(ok, key)
             x = x[~np.isnan(x)]
             if len(x) == 0:
@@ -451,8 +568,13 @@ def summary_markdown(result: SweepResult, command: str) -> str:
             out.append(f"| {what} | {unit} | " + " | ".join(f"{v:.4g}" for v in p) + f" | {len(x)} |")
     sens = sensitivity(rows)
     if sens:
-        out += ["", "## Which drawn quantity goes with failure (Pearson correlation over all cases)", "",
-                "| quantity | corr. with outcome ≠ ok | corr. with late error (ok runs) |", "|---|---|---|"]
+        out += [
+            "",
+            "## Which drawn quantity goes with failure (Pearson correlation over all cases)",
+            "",
+            "| quantity | corr. with outcome ≠ ok | corr. with late error (ok runs) |",
+            "|---|---|---|",
+        ]
         for name, cf, cl in sens[:8]:
             out.append(f"| {name} | " + " | ".join("—" if math.isnan(c) else f"{c:+.2f}" for c in (cf, cl)) + " |")
     return "\n".join(out) + "\n"
@@ -508,8 +630,14 @@ def plot(result: SweepResult, path):
         series = [(lab, x, c) for lab, x, c in series if len(x)]
         if series:
             bins = bins_for(np.concatenate([x for _, x, _ in series]), logx)
-            ax.hist([x for _, x, _ in series], bins=bins, stacked=True, color=[c for *_, c in series],
-                    label=[lab for lab, *_ in series], alpha=0.85)
+            ax.hist(
+                [x for _, x, _ in series],
+                bins=bins,
+                stacked=True,
+                color=[c for *_, c in series],
+                label=[lab for lab, *_ in series],
+                alpha=0.85,
+            )
             if len(series) > 1:
                 ax.legend(fontsize=7, loc="upper left")
         if logx:
@@ -528,14 +656,36 @@ def plot(result: SweepResult, path):
 
     failed = [r for r in rows if r["status"] != "ok"]
     tconv = _arr(ok, "tconv")
-    hist(axes[0, 0], [("ok", tconv, "C0")], "convergence time (all |e_i| < 0.0199 rad after it)", "t_conv [s]",
-         note=f"{int(np.sum(np.isnan(tconv)))} of {len(ok)} ok runs never settle")
-    hist(axes[0, 1], [("ok", _arr(ok, "max_q_b") * 1e3, "C0"), ("not ok (up to its end)", _arr(failed, "max_q_b") * 1e3, "C3")],
-         "peak base vibration max |q_b|", "max |q_b| [mm]", logx=True)
-    hist(axes[0, 2], [("ok", _arr(ok, "late_e"), "C0")], f"late tracking error max_i max_(t≥{LATE:g} s) |e_i|",
-         "[rad]", logx=True, vline=THRESHOLD, note="dotted: 0.0199 rad")
-    hist(axes[1, 0], [(f"|{k}|", _arr(ok, f"steady_{k}") * 1e3, c) for k, c in (("delta11", "C0"), ("delta21", "C1"))],
-         f"link vibration max |δ11|, |δ21| for t ≥ {STEADY:g} s (ok runs)", "[mm]", logx=True)
+    hist(
+        axes[0, 0],
+        [("ok", tconv, "C0")],
+        "convergence time (all |e_i| < 0.0199 rad after it)",
+        "t_conv [s]",
+        note=f"{int(np.sum(np.isnan(tconv)))} of {len(ok)} ok runs never settle",
+    )
+    hist(
+        axes[0, 1],
+        [("ok", _arr(ok, "max_q_b") * 1e3, "C0"), ("not ok (up to its end)", _arr(failed, "max_q_b") * 1e3, "C3")],
+        "peak base vibration max |q_b|",
+        "max |q_b| [mm]",
+        logx=True,
+    )
+    hist(
+        axes[0, 2],
+        [("ok", _arr(ok, "late_e"), "C0")],
+        f"late tracking error max_i max_(t≥{LATE:g} s) |e_i|",
+        "[rad]",
+        logx=True,
+        vline=THRESHOLD,
+        note="dotted: 0.0199 rad",
+    )
+    hist(
+        axes[1, 0],
+        [(f"|{k}|", _arr(ok, f"steady_{k}") * 1e3, c) for k, c in (("delta11", "C0"), ("delta21", "C1"))],
+        f"link vibration max |δ11|, |δ21| for t ≥ {STEADY:g} s (ok runs)",
+        "[mm]",
+        logx=True,
+    )
 
     counts = {}
     for r in rows:
@@ -568,9 +718,12 @@ def plot(result: SweepResult, path):
     ax.grid(True, alpha=0.3)
 
     info = result.info
-    fig.suptitle(f"Monte Carlo sweep: {len(rows)} cases, seed {info['seed']}, nominal_* ±{info['spread'] * 100:g} %, "
-                 f"d ({info['disturbance']}) ∈ [0, {info['d_max']:g}] N.m, IFSM, {info['stop_time']:g} s at "
-                 f"{info['step'] * 1e3:g} ms", fontsize=11)
+    fig.suptitle(
+        f"Monte Carlo sweep: {len(rows)} cases, seed {info['seed']}, nominal_* ±{info['spread'] * 100:g} %, "
+        f"d ({info['disturbance']}) ∈ [0, {info['d_max']:g}] N.m, IFSM, {info['stop_time']:g} s at "
+        f"{info['step'] * 1e3:g} ms",
+        fontsize=11,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -588,6 +741,7 @@ def write_outputs(result: SweepResult, out, command="spacerobot-sweep"):
 
 # ---------------------------------------------------------------------------- main
 
+
 def main(argv=None):
     head, _, rest = __doc__.partition("\n\n")
     p = argparse.ArgumentParser(description=head, epilog=rest, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -595,15 +749,28 @@ def main(argv=None):
     p.add_argument("--first", type=int, default=0, help="index of the first case (default 0)")
     p.add_argument("--seed", type=int, default=0, help="seed (>= 0; default 0): case i depends on (seed, i) only")
     p.add_argument("--out", default="out/sweep", help="output directory (default out/sweep)")
-    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="an existing Dask scheduler (default: a LocalCluster)")
-    p.add_argument("--n-workers", "--workers", type=int, dest="n_workers",
-                   help="LocalCluster worker processes (default: the number of cores)")
+    p.add_argument(
+        "--scheduler", metavar="tcp://HOST:PORT", help="an existing Dask scheduler (default: a LocalCluster)"
+    )
+    p.add_argument(
+        "--n-workers",
+        "--workers",
+        type=int,
+        dest="n_workers",
+        help="LocalCluster worker processes (default: the number of cores)",
+    )
     p.add_argument("--stop", type=float, default=STOP, help=f"stop time [s] (default {STOP:g}, the paper's)")
     p.add_argument("--step", type=float, default=STEP, help=f"communication step [s] (default {STEP:g})")
-    p.add_argument("--spread", type=float, default=SPREAD, help="relative half-width of the nominal_* draws (default 0.2)")
+    p.add_argument(
+        "--spread", type=float, default=SPREAD, help="relative half-width of the nominal_* draws (default 0.2)"
+    )
     p.add_argument("--d-max", type=float, default=D_MAX, help="largest disturbance amplitude [N.m] (default 5)")
-    p.add_argument("--disturbance", choices=DISTURBANCES, default="constant",
-                   help="constant (the paper's reading, default), sine (a sin t) or mixed (one of the two per case)")
+    p.add_argument(
+        "--disturbance",
+        choices=DISTURBANCES,
+        default="constant",
+        help="constant (the paper's reading, default), sine (a sin t) or mixed (one of the two per case)",
+    )
     p.add_argument("--plant", default=PLANT)
     p.add_argument("--controller", default=CONTROLLER)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -613,8 +780,21 @@ def main(argv=None):
     if args.scheduler and args.n_workers:
         p.error("--n-workers sizes the embedded LocalCluster; with --scheduler the workers are the scheduler's")
     command = "spacerobot-sweep " + " ".join(argv if argv is not None else sys.argv[1:])
-    result = sweep(args.runs, args.seed, args.first, args.plant, args.controller, args.stop, args.step, args.spread,
-                   args.d_max, args.disturbance, args.scheduler, args.n_workers, progress=not args.no_progress)
+    result = sweep(
+        args.runs,
+        args.seed,
+        args.first,
+        args.plant,
+        args.controller,
+        args.stop,
+        args.step,
+        args.spread,
+        args.d_max,
+        args.disturbance,
+        args.scheduler,
+        args.n_workers,
+        progress=not args.no_progress,
+    )
     text = write_outputs(result, args.out, command.strip())
     print(text)
     print(f"wrote {Path(args.out) / 'sweep.csv'}, sweep.png, summary.md")

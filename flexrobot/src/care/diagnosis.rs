@@ -1,4 +1,5 @@
-//! Diagnosis of a failure: PBH tests and the Hamiltonian eigenvalues near the imaginary axis, and readable numbers.
+//! Diagnosis of a failure: PBH tests and the Hamiltonian eigenvalues near the imaginary
+//! axis, and readable numbers.
 
 use super::*;
 

@@ -24,7 +24,8 @@ pub enum CareError {
     },
     /// A matrix contains NaN or ±∞.
     #[error(
-        "LQR/Riccati equation: matrix {matrix} has a non-finite entry {value} at row {row}, column {col} (0-based)"
+        "LQR/Riccati equation: matrix {matrix} has a non-finite entry {value} at row {row}, \
+            column {col} (0-based)"
     )]
     NonFinite {
         /// Which matrix.
@@ -38,14 +39,17 @@ pub enum CareError {
     },
     /// `Q` is not symmetric (relative to its size).
     #[error(
-        "LQR/Riccati equation: the state weight Q is not symmetric (‖Q − Qᵀ‖/‖Q‖ = {relative_asymmetry:.3e})"
+        "LQR/Riccati equation: the state weight Q is not symmetric (‖Q − Qᵀ‖/‖Q‖ = \
+            {relative_asymmetry:.3e})"
     )]
     QNotSymmetric {
         /// ‖Q − Qᵀ‖_F / ‖Q‖_F.
         relative_asymmetry: f64,
     },
     /// `Q` has a (significantly) negative eigenvalue.
-    #[error("LQR/Riccati equation: the state weight Q is not positive semidefinite (smallest eigenvalue {}, largest eigenvalue magnitude {})", fmt_num(*.min_eigenvalue), fmt_num(*.max_abs_eigenvalue))]
+    #[error("LQR/Riccati equation: the state weight Q is not positive semidefinite (smallest \
+        eigenvalue {}, largest \
+        eigenvalue magnitude {})", fmt_num(*.min_eigenvalue), fmt_num(*.max_abs_eigenvalue))]
     QNotPositiveSemidefinite {
         /// Smallest eigenvalue of `(Q + Qᵀ)/2`.
         min_eigenvalue: f64,
@@ -54,14 +58,17 @@ pub enum CareError {
     },
     /// `R` is not symmetric (relative to its size).
     #[error(
-        "LQR/Riccati equation: the input weight R is not symmetric (‖R − Rᵀ‖/‖R‖ = {relative_asymmetry:.3e})"
+        "LQR/Riccati equation: the input weight R is not symmetric (‖R − Rᵀ‖/‖R‖ = \
+            {relative_asymmetry:.3e})"
     )]
     RNotSymmetric {
         /// ‖R − Rᵀ‖_F / ‖R‖_F.
         relative_asymmetry: f64,
     },
     /// `R` is not positive definite, or so ill-conditioned that it is numerically singular.
-    #[error("LQR/Riccati equation: the input weight R is not positive definite or is numerically singular (eigenvalues between {} and {})", fmt_num(*.min_eigenvalue), fmt_num(*.max_eigenvalue))]
+    #[error("LQR/Riccati equation: the input weight R is not positive definite or is numerically \
+        singular (eigenvalues between {} \
+        and {})", fmt_num(*.min_eigenvalue), fmt_num(*.max_eigenvalue))]
     RNotPositiveDefinite {
         /// Smallest eigenvalue of `(R + Rᵀ)/2`.
         min_eigenvalue: f64,
@@ -87,7 +94,9 @@ pub enum CareError {
     },
     /// The computed solution does not satisfy the Riccati equation accurately enough.
     #[error(
-        "LQR/Riccati equation: the computed solution is not accurate enough (relative residual {relative_residual:.3e} > tolerance {tolerance:.3e}); the problem is too ill-conditioned, try rescaling states, inputs or weights"
+        "LQR/Riccati equation: the computed solution is not accurate enough (relative residual \
+            {relative_residual:.3e} > tolerance {tolerance:.3e}); the problem is too \
+            ill-conditioned, try rescaling states, inputs or weights"
     )]
     InaccurateSolution {
         /// Relative residual achieved.
@@ -96,7 +105,10 @@ pub enum CareError {
         tolerance: f64,
     },
     /// The closed loop `A − BK` of the computed solution is not Hurwitz.
-    #[error("LQR/Riccati equation: the closed loop A − BK is not asymptotically stable ({})", hurwitz_detail(.max_real_part))]
+    #[error(
+        "LQR/Riccati equation: the closed loop A − BK is not asymptotically stable ({})",
+        hurwitz_detail(.max_real_part)
+    )]
     ClosedLoopNotHurwitz {
         /// Largest real part of the eigenvalues of `A − BK`, if they could be computed.
         max_real_part: Option<f64>,

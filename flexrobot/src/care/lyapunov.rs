@@ -1,4 +1,5 @@
-//! Lyapunov equations (Newton–Kleinman refinement, step 4) and the stability checks of the certification (step 5).
+//! Lyapunov equations (Newton–Kleinman refinement, step 4) and the stability checks of
+//! the certification (step 5).
 
 use super::*;
 

@@ -1,4 +1,5 @@
-//! Symplectic balancing, the Hamiltonian matrix and its matrix sign function (module documentation, steps 2–3).
+//! Symplectic balancing, the Hamiltonian matrix and its matrix sign function (module
+//! documentation, steps 2–3).
 
 use super::*;
 

@@ -28,7 +28,8 @@ impl<M: Model> Instance<M> {
         let now = self.layer.time;
         if !t.is_finite() || (t - now).abs() > tolerance(now) {
             return Err(Fault::error(format!(
-                "currentCommunicationPoint {t} is not the FMU's current time {now} (tolerance {:e})",
+                "currentCommunicationPoint {t} is not the FMU's current time {now} (tolerance \
+                    {:e})",
                 tolerance(now)
             )));
         }

@@ -57,7 +57,8 @@ pub(crate) fn instantiate<M: Model>(
     if given.as_deref() != Some(expected.as_str()) {
         let given = given.as_deref().unwrap_or("NULL");
         return error(&format!(
-            "fmuGUID {given} does not match the GUID {expected} of this {} binary (modelDescription.xml from another build?)",
+            "fmuGUID {given} does not match the GUID {expected} of this {} binary \
+                (modelDescription.xml from another build?)",
             info.model_identifier
         ));
     }
@@ -77,7 +78,8 @@ pub(crate) fn instantiate<M: Model>(
                 log(
                     Status::Warning,
                     &format!(
-                        "fmuResourceLocation `{uri}` is not a local file URI; continuing without resources"
+                        "fmuResourceLocation `{uri}` is not a local file URI; continuing without \
+                            resources"
                     ),
                 );
             }
