@@ -248,6 +248,35 @@ def test_ifsm_tracks_and_bounds_the_base_vibration(master):
     assert 100 < max(abs(r[n][0]) for n in ["tau0", "tau_m1", "tau_m2"]) < 200  # N.m: moderate initial torque (≈ 144)
 
 
+def paper_reference(t):
+    """The paper's q_d, q̇_d, q̈_d at t, in the order of REF_INPUTS (each block q0, q1, q2)."""
+    w = np.pi / 5
+    s, c = np.sin(w * t), np.cos(w * t)
+    return [c - 1, s, c, -w * s, w * c, -w * s, -w * w * c, -w * w * s, -w * w * c]
+
+
+def test_trajectory_from_inputs_tracks_the_fed_reference(master):
+    """trajectory = Inputs: q_d, q̇_d, q̈_d come from the ref_* inputs, each its own input.
+    Fed the paper's trajectory, the loop tracks it like trajectory = Paper; it differs only
+    in that the reference is held over each communication step inside the hybrid
+XX
+    signals = {name: (lambda t, k=k: paper_reference(t)[k]) for k, name in enumerate(REF_INPUTS)}
+    start = {"controller": {"mode": "IFSM", "trajectory": "Inputs"}}
+    r = master.run(stop_time=10.0, step=1e-3, start_values=start, record=RECORD + REF_INPUTS, signals=signals)
+    assert r.outcome.ok, r.outcome
+    assert r.unwired["controller"] == []
+    for i in range(3):
+        assert np.array_equal(r[f"qd{i}"], r[f"ref_q{i}"])  # q_d is the fed reference, each from its input
+    assert max(late_error(r)) < THRESHOLD, late_error(r)
+    paper = run(master, mode=1)
+    gap = max(float(np.max(np.abs(r[f"q{i}"] - paper[f"q{i}"]))) for i in range(3))
+    assert 0 < gap < 2e-4, gap
+    # A reference with a wrong rate shows: the controller uses ref_q*_dot, not a derivative of ref_q*.
+    wrong = dict(signals, ref_q0_dot=lambda t: 0.0)
+    r2 = master.run(stop_time=10.0, step=1e-3, start_values=start, record=RECORD, signals=wrong)
+    assert max(float(np.max(np.abs(r2[f"q{i}"] - r[f"q{i}"]))) for i in range(3)) > 1e-2
+
+
 def test_ism_at_its_defaults_tracks_after_6_s(master):
     """ISM at the FMU's defaults (the paper's lambda = 1, epsilon = 2, boundary layer 0.02 rad/s):
     |e_i| < 0.0199 rad for t >= 6 s, the paper's ISM system convergence bound "< 6 s"

@@ -111,7 +111,7 @@ def test_paper_rk4_option(plant_fmu):
     """integrator = RK4 (rk4_step = 0.01 s, the paper's method).
 
     With 10 ms communication steps each step is one paper RK4 step, which is stable for the
-    221 rad/s mode but dissipates it (PAPER-NOTES.md); with 1 ms steps each is a single
+    221 rad/s mode but dissipates it (docs/PAPER.md); with 1 ms steps each is a single
     1 ms RK4 step, close to Dormand-Prince.
     """
     energy = {}

@@ -76,7 +76,7 @@ pub fn slow_subsystem(robot: &Robot, kc: &Matrix2<f64>, x: &Vec8, xd: &Vec8) -> 
 /// ```
 ///
 /// with N = D⁻¹ at x (N̄11 its q_b–q_b entry, N12 its q_b–(q1, q2) entries). The fast
-/// time scale t_f = t/μ only rescales the LQR weights (PAPER-NOTES.md).
+/// time scale t_f = t/μ only rescales the LQR weights (docs/PAPER.md).
 /// `None` if D is singular.
 pub fn fast_subsystem(
     robot: &Robot,

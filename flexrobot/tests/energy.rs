@@ -120,7 +120,7 @@ fn base_attitude_momentum_follows_the_base_torque() {
 
 #[test]
 fn paper_rk4_step_damps_the_fastest_mode_but_a_fine_step_does_not() {
-    // PAPER-NOTES: RK4 at h = 0.01 s is stable for the 221 rad/s mode but dissipates.
+    // docs/PAPER.md: RK4 at h = 0.01 s is stable for the 221 rad/s mode but dissipates.
     let robot = Robot::new(Params::default()).unwrap();
     let run = |h: f64| {
         let mut integ: Integrator<N_STATES> =

@@ -266,8 +266,8 @@ fn mass_matrix_and_bias_match_independent_lagrangian() {
 }
 
 #[test]
-fn linearised_frequencies_match_paper_notes() {
-    // Undamped, motors free, about the paper's initial configuration (PAPER-NOTES.md).
+fn linearised_frequencies_match_the_prototype() {
+    // Undamped, motors free, about the paper's initial configuration (docs/PAPER.md).
     let p = Params::default();
     let robot = Robot::new(p).unwrap();
     let y0 = flexrobot::state::initial_state();

@@ -10,14 +10,13 @@ pub mod variables;
 
 use flexrobot::controller::{Command, Controller, ControllerGains, Hybrid, Mode};
 use flexrobot::integrate::{Integrator, Method, Tolerances};
-use flexrobot::params::SPECS;
+use flexrobot::params::{N_PARAMS, SPECS};
 use flexrobot::state::initial_state;
 use flexrobot::trajectory::{Desired, paper_trajectory};
 use flexrobot::{Params, Robot, State};
 use fmi2_export::serial::{Reader, Writer};
 use fmi2_export::table::Table;
 use fmi2_export::{Experiment, Model, ModelError, ModelResult};
-use nalgebra::Vector3;
 
 /// Step of the RK4 integration of the (linear, slow) hybrid generator within a step [s].
 const HYBRID_STEP: f64 = 1e-3;
@@ -76,10 +75,10 @@ impl TryFrom<i32> for Trajectory {
 pub struct IfsmController {
     /// Measured plant state (inputs).
     y: State,
-    /// ref_* inputs: q_d, q̇_d, q̈_d.
-    reference: [f64; 9],
+    /// The ref_* inputs (trajectory = Inputs).
+    reference: Desired,
     /// The controller's model of the plant's parameters, in `SPECS` order.
-    nominal: [f64; 14],
+    nominal: [f64; N_PARAMS],
     gains: ControllerGains,
     mode: Mode,
     trajectory: Trajectory,
@@ -102,7 +101,7 @@ impl Default for IfsmController {
     fn default() -> Self {
         Self {
             y: initial_state(),
-            reference: [0.0; 9],
+            reference: Desired::default(),
             nominal: SPECS.map(|s| s.default),
             gains: ControllerGains::default(),
             mode: Mode::Ifsm,
@@ -120,11 +119,7 @@ impl Default for IfsmController {
 impl IfsmController {
     fn desired(&self, t: f64) -> Desired {
         match self.trajectory {
-            Trajectory::Inputs => {
-                let [q, q_dot, q_ddot] =
-                    [0, 3, 6].map(|k| Vector3::from_column_slice(&self.reference[k..k + 3]));
-                Desired { q, q_dot, q_ddot }
-            }
+            Trajectory::Inputs => self.reference,
             Trajectory::Paper => paper_trajectory(t),
         }
     }

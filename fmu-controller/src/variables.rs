@@ -273,12 +273,19 @@ fn declare() -> Table<IfsmController> {
             .map(|c| Decl::input(c.rate, c.units[1], MEASURED_RATE)),
         stored!(|c, i| c.y[N_DOF + i]),
     );
-    for (block, unit) in REF.iter().zip(["rad", "rad/s", "rad/s2"]) {
-        t.reals(
-            triple(*block, unit, Decl::input, REFERENCE),
-            stored!(|c, i| c.reference[i]),
-        );
-    }
+    let [q, q_dot, q_ddot] = REF;
+    t.reals(
+        triple(q, "rad", Decl::input, REFERENCE),
+        stored!(|c, i| c.reference.q[i]),
+    );
+    t.reals(
+        triple(q_dot, "rad/s", Decl::input, REFERENCE),
+        stored!(|c, i| c.reference.q_dot[i]),
+    );
+    t.reals(
+        triple(q_ddot, "rad/s2", Decl::input, REFERENCE),
+        stored!(|c, i| c.reference.q_ddot[i]),
+    );
     t.reals(
         TORQUES.map(|(n, d)| Decl::output(n, "N.m", d).depends(Depends::Inputs)),
         Access::Computed(|c, i| Ok(c.command()?.torques()[i])),

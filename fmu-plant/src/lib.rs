@@ -136,7 +136,7 @@ impl Plant {
     /// initialisation mode.
     fn robot(&self) -> ModelResult<Robot> {
         match &self.running {
-            Some(r) => Ok(r.robot),
+            Some(running) => Ok(running.robot),
             None => Robot::new(Params::from_array(self.params))
                 .map_err(|e| ModelError::error(e.to_string())),
         }
@@ -255,7 +255,10 @@ impl Model for Plant {
         w.bool(self.experiment_tolerance.is_some());
         w.f64(self.experiment_tolerance.unwrap_or(0.0));
         w.bool(self.running.is_some());
-        let carried = self.running.as_ref().and_then(|r| r.stepper.carried_step());
+        let carried = self
+            .running
+            .as_ref()
+            .and_then(|running| running.stepper.carried_step());
         w.bool(carried.is_some());
         w.f64(carried.unwrap_or(0.0));
     }
