@@ -259,7 +259,8 @@ def test_trajectory_from_inputs_tracks_the_fed_reference(master):
     """trajectory = Inputs: q_d, q̇_d, q̈_d come from the ref_* inputs, each its own input.
     Fed the paper's trajectory, the loop tracks it like trajectory = Paper; it differs only
     in that the reference is held over each communication step inside the hybrid
-XX
+    generator's integration (measured: 2.3e-5 rad at most). A wrong ref_q0_dot (0) moves
+    the run by 0.22 rad: every reference input is used."""
     signals = {name: (lambda t, k=k: paper_reference(t)[k]) for k, name in enumerate(REF_INPUTS)}
     start = {"controller": {"mode": "IFSM", "trajectory": "Inputs"}}
     r = master.run(stop_time=10.0, step=1e-3, start_values=start, record=RECORD + REF_INPUTS, signals=signals)
