@@ -21,70 +21,27 @@ use crate::state::{DELTA, N_DOF, Q0, QB, State, joint_deflection};
 use crate::trajectory::Desired;
 use nalgebra::{DMatrix, Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
 
-/// Which law (the FMU's `mode`; the discriminant is its Enumeration value).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(i32)]
-pub enum Mode {
-    /// Fixed-time sliding mode on the hybrid trajectory + fast LQR (the paper's IFSM).
-    Ifsm = 1,
-    /// Fixed-time sliding mode on q_d, no vibration suppression.
-    IfsmNv = 2,
-    /// Conventional sliding mode on the hybrid trajectory + fast LQR.
-    Ism = 3,
-    /// Conventional sliding mode on q_d, no vibration suppression.
-    IsmNv = 4,
+crate::choice! {
+    /// Which law (the FMU's `mode`; the value is its Enumeration value, the name the
+    /// paper's, Sec. 5, with `_` for its "-").
+    pub enum Mode {
+        /// Fixed-time sliding mode on the hybrid trajectory + fast LQR (the paper's IFSM).
+        Ifsm = 1, "IFSM", "fixed-time sliding mode on the hybrid trajectory + fast LQR + \
+            flexible compensation (the paper's IFSM)";
+        /// Fixed-time sliding mode on q_d, no vibration suppression.
+        IfsmNv = 2, "IFSM_NV", "fixed-time sliding mode on q_d, no vibration suppression";
+        /// Conventional sliding mode on the hybrid trajectory + fast LQR.
+        Ism = 3, "ISM", "conventional sliding mode (s = de/dt + lambda e) on the hybrid \
+            trajectory + fast LQR";
+        /// Conventional sliding mode on q_d, no vibration suppression.
+        IsmNv = 4, "ISM_NV", "conventional sliding mode on q_d, no vibration suppression";
+    }
 }
 
 impl Mode {
-    /// Every law, in the order of the discriminants.
-    pub const ALL: [Mode; 4] = [Mode::Ifsm, Mode::IfsmNv, Mode::Ism, Mode::IsmNv];
-
     /// Whether the vibration suppressors (virtual force, fast LQR) are on.
     pub fn suppresses_vibration(self) -> bool {
         matches!(self, Mode::Ifsm | Mode::Ism)
-    }
-
-    /// The paper's name of the law (Sec. 5), with `_` for its "-".
-    pub fn name(self) -> &'static str {
-        match self {
-            Mode::Ifsm => "IFSM",
-            Mode::IfsmNv => "IFSM_NV",
-            Mode::Ism => "ISM",
-            Mode::IsmNv => "ISM_NV",
-        }
-    }
-
-    /// What the law is.
-    pub fn description(self) -> &'static str {
-        match self {
-            Mode::Ifsm => {
-                "fixed-time sliding mode on the hybrid trajectory + fast LQR + flexible \
-                    compensation (the paper's IFSM)"
-            }
-            Mode::IfsmNv => "fixed-time sliding mode on q_d, no vibration suppression",
-            Mode::Ism => {
-                "conventional sliding mode (s = de/dt + lambda e) on the hybrid trajectory + fast \
-                    LQR"
-            }
-            Mode::IsmNv => "conventional sliding mode on q_d, no vibration suppression",
-        }
-    }
-}
-
-impl From<Mode> for i32 {
-    fn from(m: Mode) -> i32 {
-        m as i32
-    }
-}
-
-impl TryFrom<i32> for Mode {
-    type Error = i32;
-    /// The law whose discriminant is `value`, or `value` back.
-    fn try_from(value: i32) -> Result<Self, i32> {
-        Mode::ALL
-            .into_iter()
-            .find(|&m| m as i32 == value)
-            .ok_or(value)
     }
 }
 

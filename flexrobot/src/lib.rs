@@ -11,6 +11,7 @@
 //! Fixed-size nalgebra types throughout: no heap allocation per evaluation or step.
 
 pub mod care;
+pub mod choice;
 pub mod controller;
 pub mod decomposition;
 pub mod dynamics;

@@ -293,6 +293,25 @@ type Getter<M, T> = fn(&M, usize) -> T;
 /// Writes a stored variable.
 type Setter<M, T> = fn(&mut M, usize, T) -> ModelResult;
 
+/// The [`Identity`] of a model crate's FMU: `modelName` = `modelIdentifier` = `$name`,
+/// author, version and license from the crate's `Cargo.toml` (so the package metadata is
+/// the one place they are written).
+#[macro_export]
+macro_rules! identity {
+    ($name:expr, $description:expr, model_exchange: $me:expr, $experiment:expr $(,)?) => {
+        $crate::table::Identity {
+            model_name: $name,
+            model_identifier: $name,
+            description: $description,
+            author: env!("CARGO_PKG_AUTHORS"),
+            version: env!("CARGO_PKG_VERSION"),
+            license: env!("CARGO_PKG_LICENSE"),
+            model_exchange: $me,
+            default_experiment: $experiment,
+        }
+    };
+}
+
 /// One row's accessor and its position within its group.
 struct Slot<M, T> {
     access: Access<M, T>,

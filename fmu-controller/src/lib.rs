@@ -21,52 +21,14 @@ use fmi2_export::{Experiment, Model, ModelError, ModelResult};
 /// Step of the RK4 integration of the (linear, slow) hybrid generator within a step [s].
 const HYBRID_STEP: f64 = 1e-3;
 
-/// The `Trajectory` enumeration: where the desired trajectory comes from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(i32)]
-pub enum Trajectory {
-    /// The paper's trajectory of Sec. 5.
-    Paper = 1,
-    /// q_d, q̇_d, q̈_d from the `ref_*` inputs.
-    Inputs = 2,
-}
-
-impl Trajectory {
-    /// The items, in the order of their values.
-    pub const ALL: [Self; 2] = [Self::Paper, Self::Inputs];
-
-    /// The item's name in `modelDescription.xml`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Paper => "Paper",
-            Self::Inputs => "Inputs",
-        }
-    }
-
-    /// The item's description.
-    pub fn description(self) -> &'static str {
-        match self {
-            Self::Paper => {
-                "q_d0 = cos(pi t/5) - 1, q_d1 = sin(pi t/5), q_d2 = cos(pi t/5) (Sec. 5)"
-            }
-            Self::Inputs => "q_d and its first and second derivatives from the ref_* inputs",
-        }
-    }
-}
-
-impl From<Trajectory> for i32 {
-    fn from(t: Trajectory) -> i32 {
-        t as i32
-    }
-}
-
-impl TryFrom<i32> for Trajectory {
-    type Error = i32;
-    fn try_from(value: i32) -> Result<Self, i32> {
-        Self::ALL
-            .into_iter()
-            .find(|&t| t as i32 == value)
-            .ok_or(value)
+flexrobot::choice! {
+    /// The `Trajectory` enumeration: where the desired trajectory comes from.
+    pub enum Trajectory {
+        /// The paper's trajectory of Sec. 5.
+        Paper = 1, "Paper",
+            "q_d0 = cos(pi t/5) - 1, q_d1 = sin(pi t/5), q_d2 = cos(pi t/5) (Sec. 5)";
+        /// q_d, q̇_d, q̈_d from the `ref_*` inputs.
+        Inputs = 2, "Inputs", "q_d and its first and second derivatives from the ref_* inputs";
     }
 }
 

@@ -7,8 +7,8 @@ use crate::{IfsmController, Trajectory};
 use flexrobot::controller::Mode;
 use flexrobot::params::SPECS;
 use flexrobot::state::{COORDINATES, N_DOF};
-use fmi2_export::table::{Access, Decl, Depends, Identity, Table, TableBuilder};
-use fmi2_export::{stored, stored_enum};
+use fmi2_export::table::{Access, Decl, Depends, Table, TableBuilder};
+use fmi2_export::{identity, stored, stored_enum};
 use model_description::{DefaultExperiment, ModelInfo};
 use std::sync::OnceLock;
 
@@ -246,21 +246,17 @@ fn exponents(t: &mut TableBuilder<IfsmController>) {
 }
 
 fn declare() -> Table<IfsmController> {
-    let mut t = Table::<IfsmController>::new(Identity {
-        model_name: "IfsmController",
-        model_identifier: "IfsmController",
-        description: DESCRIPTION,
-        author: "FlexibleSpaceRobot developers",
-        version: env!("CARGO_PKG_VERSION"),
-        license: "MIT OR Apache-2.0",
+    let mut t = Table::<IfsmController>::new(identity!(
+        "IfsmController",
+        DESCRIPTION,
         model_exchange: false,
-        default_experiment: DefaultExperiment {
+        DefaultExperiment {
             start_time: 0.0,
             stop_time: 10.0,
             tolerance: 1e-8,
             step_size: 1e-3,
         },
-    });
+    ));
     t.reals(
         COORDINATES
             .iter()

@@ -17,52 +17,15 @@ use fmi2_export::serial::{Reader, Writer};
 use fmi2_export::table::Table;
 use fmi2_export::{Experiment, Model, ModelError, ModelResult};
 
-/// The `Integrator` enumeration: how `fmi2DoStep` integrates.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(i32)]
-pub enum IntegratorKind {
-    /// Embedded Runge–Kutta 5(4), error-controlled (`rtol`, `atol`).
-    DormandPrince45 = 1,
-    /// Classical fixed-step RK4 with step `rk4_step` (the paper's method, Sec. 5).
-    Rk4 = 2,
-}
-
-impl IntegratorKind {
-    /// The items, in the order of their values.
-    pub const ALL: [Self; 2] = [Self::DormandPrince45, Self::Rk4];
-
-    /// The item's name in `modelDescription.xml`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::DormandPrince45 => "DormandPrince45",
-            Self::Rk4 => "RK4",
-        }
-    }
-
-    /// The item's description.
-    pub fn description(self) -> &'static str {
-        match self {
-            Self::DormandPrince45 => "embedded Runge-Kutta 5(4), error-controlled (rtol, atol)",
-            Self::Rk4 => {
-                "classical fixed-step Runge-Kutta 4 with step rk4_step (the paper's method)"
-            }
-        }
-    }
-}
-
-impl From<IntegratorKind> for i32 {
-    fn from(m: IntegratorKind) -> i32 {
-        m as i32
-    }
-}
-
-impl TryFrom<i32> for IntegratorKind {
-    type Error = i32;
-    fn try_from(value: i32) -> Result<Self, i32> {
-        Self::ALL
-            .into_iter()
-            .find(|&m| m as i32 == value)
-            .ok_or(value)
+flexrobot::choice! {
+    /// The `Integrator` enumeration: how `fmi2DoStep` integrates.
+    pub enum IntegratorKind {
+        /// Embedded Runge–Kutta 5(4), error-controlled (`rtol`, `atol`).
+        DormandPrince45 = 1, "DormandPrince45",
+            "embedded Runge-Kutta 5(4), error-controlled (rtol, atol)";
+        /// Classical fixed-step RK4 with step `rk4_step` (the paper's method, Sec. 5).
+        Rk4 = 2, "RK4",
+            "classical fixed-step Runge-Kutta 4 with step rk4_step (the paper's method)";
     }
 }
 

@@ -5,8 +5,8 @@
 use crate::{IntegratorKind, Plant};
 use flexrobot::params::SPECS;
 use flexrobot::state::{COORDINATES, N_DOF, joint_deflection};
-use fmi2_export::table::{Access, Decl, Depends, Identity, Table};
-use fmi2_export::{stored, stored_enum};
+use fmi2_export::table::{Access, Decl, Depends, Table};
+use fmi2_export::{identity, stored, stored_enum};
 use model_description::{DefaultExperiment, ModelInfo};
 use std::sync::OnceLock;
 
@@ -68,21 +68,17 @@ const DEFLECTIONS: [(&str, &str, &str, [&str; 2]); 4] = [
 ];
 
 fn declare() -> Table<Plant> {
-    let mut t = Table::<Plant>::new(Identity {
-        model_name: "FlexibleSpaceRobot",
-        model_identifier: "FlexibleSpaceRobot",
-        description: DESCRIPTION,
-        author: "FlexibleSpaceRobot developers",
-        version: env!("CARGO_PKG_VERSION"),
-        license: "MIT OR Apache-2.0",
+    let mut t = Table::<Plant>::new(identity!(
+        "FlexibleSpaceRobot",
+        DESCRIPTION,
         model_exchange: true,
-        default_experiment: DefaultExperiment {
+        DefaultExperiment {
             start_time: 0.0,
             stop_time: 10.0,
             tolerance: DEFAULT_RTOL,
             step_size: 1e-3,
         },
-    });
+    ));
     // The 20 states [x, q_m, ẋ, q̇_m] (Eq. (9)–(11)), settable before initialisation.
     t.reals(
         COORDINATES
