@@ -1,5 +1,5 @@
 //! A closed set of named choices (the controller's law, an FMU's integrator, …), each with
-//! a name, a description and an `i32` value: [`choice!`](crate::choice).
+//! a name, a description and an `i32` value: [`choice!`](crate::choice!).
 
 /// Declares an enum of named choices with the values 1, 2, …:
 ///

@@ -250,12 +250,7 @@ fn declare() -> Table<IfsmController> {
         "IfsmController",
         DESCRIPTION,
         model_exchange: false,
-        DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 10.0,
-            tolerance: 1e-8,
-            step_size: 1e-3,
-        },
+        DefaultExperiment::new(0.0, 10.0, 1e-8, 1e-3),
     ));
     t.reals(
         COORDINATES

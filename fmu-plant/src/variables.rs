@@ -72,12 +72,7 @@ fn declare() -> Table<Plant> {
         "FlexibleSpaceRobot",
         DESCRIPTION,
         model_exchange: true,
-        DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 10.0,
-            tolerance: DEFAULT_RTOL,
-            step_size: 1e-3,
-        },
+        DefaultExperiment::new(0.0, 10.0, DEFAULT_RTOL, 1e-3),
     ));
     // The 20 states [x, q_m, ẋ, q̇_m] (Eq. (9)–(11)), settable before initialisation.
     t.reals(

@@ -317,6 +317,19 @@ pub struct DefaultExperiment {
     pub step_size: f64,
 }
 
+impl DefaultExperiment {
+    /// From `start_time` to `stop_time` (s) with this relative tolerance and suggested
+    /// communication step (s).
+    pub const fn new(start_time: f64, stop_time: f64, tolerance: f64, step_size: f64) -> Self {
+        Self {
+            start_time,
+            stop_time,
+            tolerance,
+            step_size,
+        }
+    }
+}
+
 /// Everything that identifies a model and its interface.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelInfo {
