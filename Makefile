@@ -4,7 +4,7 @@ PYTHON ?= python3
 PY      = $(VENV)/bin/python
 CARGO  ?= cargo
 
-.PHONY: demo test setup tools fmus rust-test pytest bench figures sweep clean memcheck fuzz fuzz-ci fuzz-build lint
+.PHONY: demo test setup tools fmus rust-test pytest bench figures sweep tune clean memcheck fuzz fuzz-ci fuzz-build lint
 
 ## tools: importers the tests run that are not Python packages: the Rust fmi-sim
 ## (tests/test_fmi_sim.py), installed into .tools/ (a few minutes' build, once)
@@ -68,6 +68,15 @@ SWEEP_RUNS  ?= 1000
 SWEEP_FLAGS ?=
 sweep: setup fmus
 	$(VENV)/bin/spacerobot-sweep --runs $(SWEEP_RUNS) --out out/sweep $(SWEEP_FLAGS)
+
+## tune: optuna over the controller's gains on Dask, each candidate scored on the paper's
+## scenario and on TUNE_DRAWS nominal models (lengths +-2 %, the rest +-20 %): out/tune/
+## candidates.csv, pareto.png, summary.md. TUNE_FLAGS="--scheduler tcp://HOST:8786" for a cluster.
+TUNE_CANDIDATES ?= 200
+TUNE_DRAWS      ?= 100
+TUNE_FLAGS      ?=
+tune: setup fmus
+	$(VENV)/bin/spacerobot-tune --candidates $(TUNE_CANDIDATES) --draws $(TUNE_DRAWS) --out out/tune $(TUNE_FLAGS)
 
 ## bench: criterion benchmarks (figures in docs/PERFORMANCE.md)
 bench:

@@ -7,8 +7,10 @@ Case i (i = 0, 1, ...) draws, from numpy's default_rng(SeedSequence([seed, i])) 
 (seed, i) only:
   - every `nominal_*` Real parameter of the controller FMU (read from its model
     description: the controller's internal model of the robot), uniform within
-    +-spread (default 20 %) of its default; the plant stays at the paper's values, so
-    this is model uncertainty as in spacerobot.reproduce's "IFSM m0x.. EIx.." runs;
+    +-spread (default 20 %) of its default, the lengths l0, l1, l2 (unit m) within
+    +-length_spread (default 2 %): lengths are measured on a real robot, masses, inertias
+    and stiffnesses estimated; the plant stays at the paper's values, so this is model
+    uncertainty as in spacerobot.reproduce's "IFSM m0x.. EIx.." runs;
   - a disturbance torque on each of the plant inputs d0, d1, d2 with an amplitude uniform
     in [0, d_max] (default 5 N.m), held constant from t = 0 (the reading of the paper's
     d = diag(5, 5, 5) in spacerobot.reproduce and docs/RESULTS.md); `--disturbance sine`
@@ -64,13 +66,14 @@ from spacerobot.reproduce import LATE, STEADY, STEP, STOP, THRESHOLD, convergenc
 
 PLANT = PLANT_FMU
 CONTROLLER = CONTROLLER_FMU
-SPREAD = 0.2  # +-20 % of each nominal parameter's default
+SPREAD = 0.2  # +-20 % of each nominal parameter's default (masses, inertias, stiffnesses: estimated)
+LENGTH_SPREAD = 0.02  # +-2 % of the nominal lengths (l0, l1, l2: measured on a real robot)
 D_MAX = 5.0  # N.m: the paper's disturbance amplitude
 DISTURBANCES = ("constant", "sine", "mixed")
 D_INPUTS = ("d0", "d1", "d2")
 LINK_MODES = ("delta11", "delta12", "delta21", "delta22")
 TORQUES = ("tau0", "tau_m1", "tau_m2")
-RECORD = ["e0", "e1", "e2", "q_b", *LINK_MODES, *TORQUES]
+RECORD = ["e0", "e1", "e2", "q_b", "sigma1", "sigma2", *LINK_MODES, *TORQUES]
 
 OUTCOME_COLUMNS = ["status", "t_end", "fmu", "variable"]
 METRIC_COLUMNS = (
@@ -88,7 +91,7 @@ METRIC_COLUMNS = (
         "steady_q_b",
     ]
     + [f"steady_{n}" for n in LINK_MODES]
-    + ["max_tau", "steady_tau"]
+    + ["max_sigma", "max_delta", "max_tau", "steady_tau"]
 )
 # Not deterministic across machines / clusters (excluded from comparisons):
 INFO_COLUMNS = ["message", "wall", "worker", "instance_run"]
@@ -112,6 +115,17 @@ def nominal_parameters(controller: str = CONTROLLER) -> dict[str, float]:
     return out
 
 
+def lengths(controller: str = CONTROLLER) -> set[str]:
+    """The `nominal_*` parameters that are lengths (unit m): l0, l1, l2."""
+    from fmpy import read_model_description
+
+    return {
+        v.name
+        for v in read_model_description(controller).modelVariables
+        if v.name.startswith("nominal_") and v.unit == "m"
+    }
+
+
 def draw_case(
     seed: int,
     index: int,
@@ -119,12 +133,17 @@ def draw_case(
     spread: float = SPREAD,
     d_max: float = D_MAX,
     disturbance: str = "constant",
+    length_spread: float = LENGTH_SPREAD,
+    length_names: frozenset[str] = frozenset({"nominal_l0", "nominal_l1", "nominal_l2"}),
 ) -> dict:
-    """Case `index`: a function of (seed, index) (and of the fixed settings) only."""
+    """Case `index`: a function of (seed, index) (and of the fixed settings) only. Each
+    nominal parameter is its default times 1 + s u with u uniform in [-1, 1] and s =
+    `length_spread` for the lengths, `spread` for the others."""
     if disturbance not in DISTURBANCES:
         raise ValueError(f"disturbance must be one of {DISTURBANCES}, not {disturbance!r}")
     rng = np.random.default_rng(np.random.SeedSequence([seed, index]))
-    factors = rng.uniform(1.0 - spread, 1.0 + spread, len(nominal))
+    u = rng.uniform(-1.0, 1.0, len(nominal))
+    factors = [1.0 + (length_spread if name in length_names else spread) * x for name, x in zip(nominal, u)]
     amplitudes = rng.uniform(0.0, d_max, len(D_INPUTS))
     sine = bool(rng.integers(2))  # drawn always, so that the other draws do not depend on the mode
     shape = disturbance if disturbance != "mixed" else ("sine" if sine else "constant")
@@ -137,6 +156,7 @@ def draw_case(
 
 def draw_cases(n: int, seed: int = 0, first: int = 0, controller: str = CONTROLLER, **kw) -> list[dict]:
     nominal = nominal_parameters(controller)
+    kw.setdefault("length_names", frozenset(lengths(controller)))
     return [draw_case(seed, i, nominal, **kw) for i in range(first, first + n)]
 
 
@@ -228,18 +248,28 @@ def case_metrics(r) -> dict:
     m["steady_q_b"] = peak("q_b", STEADY) if complete else nan
     for n in LINK_MODES:
         m[f"steady_{n}"] = peak(n, STEADY) if complete else nan
+    m["max_sigma"] = max(peak(n) for n in ("sigma1", "sigma2")) if len(t) else nan
+    m["max_delta"] = max(peak(n) for n in LINK_MODES) if len(t) else nan
     m["max_tau"] = max(peak(n) for n in TORQUES) if len(t) else nan
     m["steady_tau"] = max(peak(n, STEADY) for n in TORQUES) if complete else nan
     return m
 
 
 def run_case(
-    plant: str, controller: str, case: dict, stop_time: float = STOP, step: float = STEP, reuse: bool = True
+    plant: str,
+    controller: str,
+    case: dict,
+    stop_time: float = STOP,
+    step: float = STEP,
+    reuse: bool = True,
+    settings: dict | None = None,
 ) -> dict:
-    """One closed loop: the drawn nominal parameters into the controller (mode IFSM), the
-    disturbance into d0..d2; the row of the CSV. Never raises for a failing case."""
+    """One closed loop: the drawn nominal parameters into the controller (mode IFSM, and
+    `settings`: other controller parameters, e.g. gains), the disturbance into d0..d2; the
+    row of the CSV. Never raises for a failing case."""
     row = dict(case)
     params = {k: v for k, v in case.items() if k.startswith("nominal_")}
+    params.update(settings or {})
     t0 = time.perf_counter()
     try:
         if reuse:
@@ -420,13 +450,23 @@ def sweep(
     spread: float = SPREAD,
     d_max: float = D_MAX,
     disturbance: str = "constant",
+    length_spread: float = LENGTH_SPREAD,
     scheduler: str | None = None,
     n_workers: int | None = None,
     progress: bool = True,
     run_timeout: float | None = None,
 ) -> SweepResult:
     """Cases first .. first+runs-1 of `seed`, on a LocalCluster or on `scheduler` (same code path)."""
-    cases = draw_cases(runs, seed, first, controller, spread=spread, d_max=d_max, disturbance=disturbance)
+    cases = draw_cases(
+        runs,
+        seed,
+        first,
+        controller,
+        spread=spread,
+        length_spread=length_spread,
+        d_max=d_max,
+        disturbance=disturbance,
+    )
     t0 = time.perf_counter()
     with connect(scheduler, n_workers) as client:
         result = run_cases(client, cases, plant, controller, stop_time, step, progress, run_timeout=run_timeout)
@@ -434,6 +474,7 @@ def sweep(
         seed=seed,
         first=first,
         spread=spread,
+        length_spread=length_spread,
         d_max=d_max,
         disturbance=disturbance,
         scheduler=scheduler or f"LocalCluster({n_workers or os.cpu_count()} workers)",
@@ -514,7 +555,8 @@ def summary_markdown(result: SweepResult, command: str) -> str:
         "",
         f"`{command}` ({time.strftime('%Y-%m-%d %H:%M')}): {n} cases (index {info['first']} … "
         f"{info['first'] + n - 1}, seed {info['seed']}), {info['stop_time']:g} s at a {info['step'] * 1e3:g} ms "
-        f"step; every controller nominal_* parameter uniform within ±{info['spread'] * 100:g} % of its default "
+        f"step; the controller's nominal lengths uniform within ±{info['length_spread'] * 100:g} % and every "
+        f"other nominal_* parameter within ±{info['spread'] * 100:g} % of its default "
         f"(plant at the paper's values); disturbance on d0, d1, d2: {info['disturbance']}, amplitude uniform in "
         f"[0, {info['d_max']:g}] N.m per channel.",
         f"Dask: {info['scheduler']}, {info['workers']} worker processes; {info['wall']:.1f} s for the runs "
@@ -719,7 +761,8 @@ def plot(result: SweepResult, path):
 
     info = result.info
     fig.suptitle(
-        f"Monte Carlo sweep: {len(rows)} cases, seed {info['seed']}, nominal_* ±{info['spread'] * 100:g} %, "
+        f"Monte Carlo sweep: {len(rows)} cases, seed {info['seed']}, nominal lengths "
+        f"±{info['length_spread'] * 100:g} %, other nominal_* ±{info['spread'] * 100:g} %, "
         f"d ({info['disturbance']}) ∈ [0, {info['d_max']:g}] N.m, IFSM, {info['stop_time']:g} s at "
         f"{info['step'] * 1e3:g} ms",
         fontsize=11,
@@ -762,7 +805,16 @@ def main(argv=None):
     p.add_argument("--stop", type=float, default=STOP, help=f"stop time [s] (default {STOP:g}, the paper's)")
     p.add_argument("--step", type=float, default=STEP, help=f"communication step [s] (default {STEP:g})")
     p.add_argument(
-        "--spread", type=float, default=SPREAD, help="relative half-width of the nominal_* draws (default 0.2)"
+        "--spread",
+        type=float,
+        default=SPREAD,
+        help="relative half-width of the draws of the nominal_* parameters that are no lengths (default 0.2)",
+    )
+    p.add_argument(
+        "--length-spread",
+        type=float,
+        default=LENGTH_SPREAD,
+        help="relative half-width of the draws of the nominal lengths l0, l1, l2 (default 0.02)",
     )
     p.add_argument("--d-max", type=float, default=D_MAX, help="largest disturbance amplitude [N.m] (default 5)")
     p.add_argument(
@@ -791,6 +843,7 @@ def main(argv=None):
         args.spread,
         args.d_max,
         args.disturbance,
+        args.length_spread,
         args.scheduler,
         args.n_workers,
         progress=not args.no_progress,
