@@ -1,0 +1,40 @@
+//! The paper's 10 s IFSM closed loop at the FMUs' default settings against the same loop
+//! with the plant integrated at tolerance 1e-12 (`fmi2SetupExperiment`; issue:
+//! performance, the speed-ups must not change the result): every position stays within
+//! 1e-6 rad or m over the whole run.
+
+#[path = "native_master/mod.rs"]
+mod native_master;
+
+use flexrobot::state::N_X;
+use fmu_plant::variables::vr;
+use native_master::{ClosedLoop, libraries};
+
+#[test]
+fn default_tolerance_loop_matches_a_tolerance_1e_12_loop() {
+    let libs = libraries();
+    let mut default = ClosedLoop::new(&libs, None, &[]);
+    let mut tight = ClosedLoop::new(&libs, Some(1e-12), &[]);
+    // Worst difference over the coordinates of D (q_b, q0..q2, δ) and the motor rotors.
+    let (mut x, mut motors) = (0.0f64, 0.0f64);
+    for _ in 0..10_000 {
+        default.step();
+        tight.step();
+        for ((r, a), (_, b)) in default.measured().zip(tight.measured()) {
+            let worst = if r < vr::POSITION + N_X as u32 {
+                &mut x
+            } else if r < vr::VELOCITY {
+                &mut motors
+            } else {
+                continue;
+            };
+            *worst = worst.max((a - b).abs());
+        }
+    }
+    println!(
+        "10 s IFSM loop, max |default - tolerance 1e-12|: q_b, q0..q2, delta {x:.2e}; \
+         qm1, qm2 {motors:.2e}"
+    );
+    assert!(x.max(motors) <= 1e-6, "{x:e}, {motors:e}");
+    assert!(x > 0.0, "the two loops must integrate differently");
+}
