@@ -16,7 +16,12 @@
 //! ```
 //!
 //! (Lagrange's equations of T = ½∫ρ|ṙ|² give ∫ρ Jᵀ(J ẍ + J̇ ẋ)); see `docs/MODEL.md`.
+//! [`Robot::mass_and_bias_by_particles`] evaluates these sums as written;
+//! [`Robot::mass_and_bias`] evaluates the same D and h as straight-line code generated from
+//! the Lagrangian ([`crate::generated::lagrangian`]), about five times cheaper, and is what
+//! the model uses.
 
+use crate::generated::lagrangian::{self, N_COEFFICIENTS};
 use crate::kinematics::{LinkIntegrals, N_SHAPES, link_vectors};
 use crate::params::{ParamError, Params};
 use crate::state::{DELTA, N_DOF, N_X, Q0, Q1, QB, QM, State, joint_deflection};
@@ -71,6 +76,8 @@ pub struct Robot {
     links: [LinkIntegrals; 2],
     /// diag(k_δ11, k_δ12, k_δ21, k_δ22), Eq. (7).
     k_delta: [f64; 4],
+    /// The parameter-only coefficients of the generated D and h.
+    coefficients: [f64; N_COEFFICIENTS],
 }
 
 impl Robot {
@@ -79,10 +86,18 @@ impl Robot {
         params.validate()?;
         let links = [0, 1].map(|k| LinkIntegrals::new(params.rho[k], params.l[k]));
         let k_delta = [(0, 1), (0, 2), (1, 1), (1, 2)].map(|(k, j)| params.modal_stiffness(k, j));
+        let coefficients = lagrangian::coefficients(
+            params.l0,
+            params.l[0],
+            params.j0,
+            params.total_mass(),
+            [&links[0].mass, &links[1].mass],
+        );
         Ok(Self {
             params,
             links,
             k_delta,
+            coefficients,
         })
     }
 
@@ -96,8 +111,15 @@ impl Robot {
         self.k_delta
     }
 
-    /// Mass matrix D(x) and Coriolis/centrifugal vector h(x, ẋ) of Eq. (9).
+    /// Mass matrix D(x) and Coriolis/centrifugal vector h(x, ẋ) of Eq. (9), by the
+    /// generated code.
     pub fn mass_and_bias(&self, x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {
+        lagrangian::mass_and_bias(&self.coefficients, x, xd)
+    }
+
+    /// The same D and h by the generalised-particle sums of the module docs, term by term:
+    /// the reference the generated code is tested against.
+    pub fn mass_and_bias_by_particles(&self, x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {
         let p = &self.params;
         let mut d = Mat8::zeros();
         let mut h = Vec8::zeros();

@@ -168,3 +168,21 @@ impl LinkIntegrals {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sine_modes_are_orthogonal_and_the_second_has_no_net_moment() {
+        // The generated D and h (tools/codegen) rely on these exact zeros and on m_a = M_0a.
+        for (rho, l) in [(3.5, 1.5), (1.1, 1.5), (2.1, 1.1)] {
+            let li = LinkIntegrals::new(rho, l);
+            assert_eq!(
+                (li.mass[(2, 3)], li.mass[(3, 2)], li.moment[3]),
+                (0.0, 0.0, 0.0)
+            );
+            assert_eq!(li.mass.row(0).transpose(), li.moment);
+        }
+    }
+}

@@ -266,6 +266,39 @@ fn mass_matrix_and_bias_match_independent_lagrangian() {
 }
 
 #[test]
+fn generated_mass_matrix_and_bias_match_the_generalised_particle_sums() {
+    // The straight-line code of tools/codegen against the term-by-term sums it replaces,
+    // at the paper's and at non-default parameters.
+    let other = Params {
+        l0: 1.2,
+        rho: [3.5, 2.1],
+        l: [1.5, 1.1],
+        j0: 25.0,
+        m0: 31.0,
+        ..Params::default()
+    };
+    let mut rng = Rng(7);
+    let (mut worst_d, mut worst_h) = (0.0f64, 0.0f64);
+    for p in [Params::default(), other] {
+        let robot = Robot::new(p).unwrap();
+        for _ in 0..1000 {
+            let (x, xd) = rng.state();
+            let (d, h) = robot.mass_and_bias(&x, &xd);
+            let (d_ref, h_ref) = robot.mass_and_bias_by_particles(&x, &xd);
+            worst_d = worst_d.max(rel_err(&d, &d_ref));
+            worst_h = worst_h.max(rel_err(&h, &h_ref));
+        }
+    }
+    println!(
+        "generated vs generalised particles, worst relative difference: D {worst_d:.2e}, h {worst_h:.2e}"
+    );
+    assert!(
+        worst_d <= 1e-13 && worst_h <= 1e-13,
+        "D {worst_d:e}, h {worst_h:e}"
+    );
+}
+
+#[test]
 fn linearised_frequencies_match_paper_notes() {
     // Undamped, motors free, about the paper's initial configuration (PAPER-NOTES.md).
     let p = Params::default();

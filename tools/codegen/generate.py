@@ -1,0 +1,307 @@
+"""Generate flexrobot/src/generated/lagrangian.rs: D(x) and h(x, ẋ) of Eq. (9) as straight-line
+Rust, derived symbolically from the kinetic energy (Eq. (6), docs/MODEL.md).
+
+    .venv/bin/python tools/codegen/generate.py            # rewrite the Rust file
+    .venv/bin/python tools/codegen/generate.py --check    # exit 1 if it differs (tests/test_codegen.py)
+
+The derivation (see README.md beside this file):
+
+1. Every link point is u_k(s) = Σ_a f_a(s) g_a(x), f = [1, s, φ_k1, φ_k2] (the generalised
+   particles of docs/MODEL.md). Their velocities ġ_a are written in the moving unit vectors
+   e(θ_j), n(θ_j) (θ0 = q0, θ1 = q0 + q1, θ2 = q0 + q1 + q2), so that every dot product is a
+   cosine or sine of a *relative* angle (q1, q2, q1 + q2): the trigonometric identities are
+   exact by construction and q0 drops out (rotation invariance).
+2. T = ½ J0 q̇0² + ½ Σ_k Σ_ab M^k_ab ġ_a·ġ_b − ½ |U̇|²/m, U̇ = Σ_k Σ_a m^k_a ġ_a, with the link
+   integrals M^k_ab = ρ_k ∫ f_a f_b ds and m^k_a = M^k_0a as symbols (their values come from
+   `kinematics::LinkIntegrals`). The sine modes give M^k_23 = ∫φ1φ2 = 0 and m^k_3 = ∫φ2 = 0
+   exactly; they are used here (`dynamics.rs` tests that LinkIntegrals has them).
+3. D_ij = ∂²T/∂ẋi∂ẋj and h_i = Σ_k ẋ_k ∂p_i/∂x_k − ∂T/∂x_i with p = ∂T/∂ẋ (Lagrange,
+   Eq. (9) without the elastic and applied forces).
+4. Each entry, expanded, is a polynomial in q_b, δ, ẋ and (cos, sin) of q1, q2, q1 + q2 whose
+   coefficients depend on the parameters only: these are computed once per parameter set
+   (`coefficients`), the monomials at every evaluation (`mass_and_bias`) after common-
+   subexpression elimination. h is written in the absolute angular rates θ̇_j instead of
+   q̇0, q̇1, q̇2 (its centripetal terms are squares of single rates): 92 monomials instead of 220.
+"""
+
+import argparse
+import pathlib
+import sys
+
+import sympy as sp
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+OUTPUT = ROOT / "flexrobot" / "src" / "generated" / "lagrangian.rs"
+COMMAND = "python tools/codegen/generate.py"
+
+# x in the order of flexrobot::state (QB, Q0, Q1, Q2, DELTA..DELTA+4).
+X = sp.symbols("q_b q0 q1 q2 d11 d12 d21 d22")
+XD = sp.symbols("v_qb v_q0 v_q1 v_q2 v_d11 v_d12 v_d21 v_d22")
+QB, Q0, Q1, Q2, D11, D12, D21, D22 = X
+L0, L1, J0, M_TOTAL = sp.symbols("l0 l1 j0 m")
+# cos and sin of the relative angles, computed once per evaluation.
+C1, S1, C2, S2, C12, S12 = sp.symbols("c1 s1 c2 s2 c12 s12")
+TRIG = {
+    sp.cos(Q1): C1,
+    sp.sin(Q1): S1,
+    sp.cos(Q2): C2,
+    sp.sin(Q2): S2,
+    sp.cos(Q1 + Q2): C12,
+    sp.sin(Q1 + Q2): S12,
+}
+# The absolute angular rates θ̇0, θ̇1, θ̇2 replace q̇0, q̇1, q̇2 in h: its centripetal terms are then
+# squares of single rates, which more than halves its monomials.
+W = sp.symbols("w0 w1 w2")
+ABSOLUTE_RATES = {XD[1]: W[0], XD[2]: W[1] - W[0], XD[3]: W[2] - W[1]}
+# What the entries are polynomials in (everything else is a parameter).
+STATE = (QB, D11, D12, D21, D22, XD[0]) + W + XD[4:] + (C1, S1, C2, S2, C12, S12)
+
+
+def link_integral(k, a, b):
+    """M^k_ab (k = 0, 1 for links B1, B2) as a symbol `mass{k}[(a, b)]`, a ≤ b; zero where the
+    sine modes make it vanish."""
+    a, b = min(a, b), max(a, b)
+    if (a, b) in ((2, 3), (0, 3)):  # ∫φ1φ2 = 0, ∫φ2 = 0
+        return sp.S.Zero
+    return sp.Symbol(f"mass{k}[({a}, {b})]")
+
+
+# θ_j and θ̇_j.
+THETA = (Q0, Q0 + Q1, Q0 + Q1 + Q2)
+THETA_DOT = (XD[1], XD[1] + XD[2], XD[1] + XD[2] + XD[3])
+
+
+class Phasor:
+    """A plane vector Σ_j (α_j e(θ_j) + β_j n(θ_j)), n = e rotated by +90°."""
+
+    def __init__(self, terms=None):
+        self.terms = dict(terms or {})  # (j, "e" | "n") -> coefficient
+
+    def __add__(self, other):
+        out = dict(self.terms)
+        for key, c in other.terms.items():
+            out[key] = out.get(key, 0) + c
+        return Phasor(out)
+
+    def scaled(self, s):
+        return Phasor({key: c * s for key, c in self.terms.items()})
+
+    def dot(self, other):
+        """e_i·e_j = n_i·n_j = cos(θi − θj), e_i·n_j = sin(θi − θj), n_i·e_j = sin(θj − θi)."""
+        total = 0
+        for (i, di), ca in self.terms.items():
+            for (j, dj), cb in other.terms.items():
+                if di == dj:
+                    f = sp.cos(THETA[i] - THETA[j])
+                elif di == "e":
+                    f = sp.sin(THETA[i] - THETA[j])
+                else:
+                    f = sp.sin(THETA[j] - THETA[i])
+                total += ca * cb * f
+        return total
+
+
+def rate(c):
+    """ċ for a c linear in x."""
+    return sum(sp.diff(c, X[i]) * XD[i] for i in range(8))
+
+
+def velocity(c, j, direction):
+    """d/dt of c·e(θ_j) (direction "e") or c·n(θ_j) ("n"): e' = n, n' = −e."""
+    if direction == "e":
+        return Phasor({(j, "e"): rate(c), (j, "n"): c * THETA_DOT[j]})
+    return Phasor({(j, "n"): rate(c), (j, "e"): -c * THETA_DOT[j]})
+
+
+def particle_velocities():
+    """ġ_a of both links (docs/MODEL.md, table of generalised particles)."""
+    base = velocity(L0 + QB, 0, "e")
+    return [
+        [base, velocity(1, 1, "e"), velocity(D11, 1, "n"), velocity(D12, 1, "n")],
+        [base + velocity(L1, 1, "e"), velocity(1, 2, "e"), velocity(D21, 2, "n"), velocity(D22, 2, "n")],
+    ]
+
+
+def kinetic_energy():
+    """T of Eq. (6) with r0 = −U/m eliminated (Eq. (3))."""
+    t = sp.Rational(1, 2) * J0 * XD[1] ** 2
+    momentum = Phasor()
+    for k, g in enumerate(particle_velocities()):
+        for a in range(4):
+            for b in range(4):
+                t += sp.Rational(1, 2) * link_integral(k, a, b) * g[a].dot(g[b])
+            momentum = momentum + g[a].scaled(link_integral(k, 0, a))
+    return sp.expand(t - momentum.dot(momentum) / (2 * M_TOTAL))
+
+
+def relative_trig(e):
+    e = e.subs(TRIG)
+    assert not e.free_symbols & {Q0, Q1, Q2}, e.free_symbols
+    return e
+
+
+def mass_and_bias():
+    """Upper triangle of D (row-major) and h, as expanded expressions in STATE."""
+    t = kinetic_energy()
+    p = [sp.diff(t, XD[i]) for i in range(8)]
+    d = [relative_trig(sp.expand(sp.diff(p[i], XD[j]))) for i in range(8) for j in range(i, 8)]
+    h = [sum(sp.diff(p[i], X[k]) * XD[k] for k in range(8)) - sp.diff(t, X[i]) for i in range(8)]
+    return d, [relative_trig(sp.expand(e.subs(ABSOLUTE_RATES))) for e in h]
+
+
+def with_coefficients(exprs):
+    """Each expression as Σ k[i]·monomial with the parameter-only coefficients k[i]."""
+    coefficients = {}
+    out = []
+    for e in exprs:
+        total = sp.S.Zero
+        if e != 0:
+            for powers, c in sp.Poly(e, *STATE).terms():
+                c = sp.factor(c)
+                if not c.is_number:
+                    sign = -1 if c.could_extract_minus_sign() else 1
+                    c = sign * c
+                    if c not in coefficients:
+                        coefficients[c] = sp.Symbol(f"k[{len(coefficients)}]")
+                    c = sign * coefficients[c]
+                total += c * sp.prod([s**n for s, n in zip(STATE, powers)])
+        out.append(total)
+    return out, list(coefficients)
+
+
+def rust(e):
+    """Rust source of an expression of symbols, numbers, +, ·, integer powers."""
+    if e.is_Symbol:
+        return e.name
+    if e.is_Integer:
+        return f"{int(e)}.0"
+    if e.is_Rational:
+        return f"({e.p}.0 / {e.q}.0)"
+    if e.is_Add:
+        terms = sorted(e.args, key=sp.default_sort_key)
+        out = rust(terms[0])
+        for term in terms[1:]:
+            if term.could_extract_minus_sign():
+                out += " - " + factor_rust(-term)
+            else:
+                out += " + " + factor_rust(term)
+        return out
+    if e.is_Mul:
+        if e.could_extract_minus_sign():
+            return "-" + factor_rust(-e)
+        numerator, denominator = [], []
+        for f in sorted(e.args, key=sp.default_sort_key):
+            if f.is_Pow and f.exp.is_negative:
+                denominator.append(f.base ** (-f.exp))
+            elif f.is_Rational and not f.is_Integer:
+                if f.p != 1:
+                    numerator.append(sp.Integer(f.p))
+                denominator.append(sp.Integer(f.q))
+            else:
+                numerator.append(f)
+        num = " * ".join(factor_rust(f) for f in numerator) or "1.0"
+        if not denominator:
+            return num
+        return f"{num} / " + " / ".join(factor_rust(f) for f in denominator)
+    if e.is_Pow and e.exp.is_Integer and e.exp > 0:
+        return " * ".join([factor_rust(e.base)] * int(e.exp))
+    raise ValueError(f"cannot print {e!r}")
+
+
+def factor_rust(e):
+    """`rust(e)`, parenthesised where it is an operand of · or /."""
+    s = rust(e)
+    return f"({s})" if (e.is_Add or e.is_Mul or e.is_Pow or s.startswith("-")) else s
+
+
+HEADER = f"""\
+// @generated by `{COMMAND}` (sympy {sp.__version__}) from the Lagrangian of
+// docs/MODEL.md; do not edit. tests/test_codegen.py regenerates it and compares byte for byte.
+"""
+
+
+def render():
+    d, h = mass_and_bias()
+    exprs, coefficients = with_coefficients(d + h)
+    temporaries, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"))
+    d_exprs, h_exprs = reduced[: len(d)], reduced[len(d) :]
+    lines = [HEADER]
+    lines += [
+        "//! D(x) and h(x, ẋ) of Eq. (9) as straight-line code (tools/codegen/README.md).",
+        "//!",
+        "//! [`coefficients`] depend on the parameters only; [`mass_and_bias`] evaluates the",
+        "//! polynomial entries in q_b, δ, ẋ and the cosines and sines of q1, q2 and q1 + q2 (h",
+        "//! in the absolute angular rates w_j = θ̇_j instead of q̇0, q̇1, q̇2).",
+        "",
+        "#![allow(clippy::all)]",
+        "",
+        "use crate::dynamics::{Mat8, Vec8};",
+        "use nalgebra::Matrix4;",
+        "",
+        "/// Number of parameter-only coefficients of [`mass_and_bias`].",
+        f"pub const N_COEFFICIENTS: usize = {len(coefficients)};",
+        "",
+        "/// The coefficients for the base length l0, link-1 length l1, base inertia j0, total",
+        "/// mass m and the link integrals M^k_ab = ρ_k ∫ f_a f_b ds of links B1, B2",
+        "/// (`kinematics::LinkIntegrals::mass`).",
+        "pub fn coefficients(",
+        "    l0: f64,",
+        "    l1: f64,",
+        "    j0: f64,",
+        "    m: f64,",
+        "    [mass0, mass1]: [&Matrix4<f64>; 2],",
+        f") -> [f64; N_COEFFICIENTS] {{",
+        "    [",
+    ]
+    lines += [f"        {rust(c)}," for c in coefficients]
+    lines += [
+        "    ]",
+        "}",
+        "",
+        "/// D(x) and h(x, ẋ) for the coefficients `k` of the robot's parameters.",
+        "pub fn mass_and_bias(k: &[f64; N_COEFFICIENTS], x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {",
+    ]
+    used = set().union(*(e.free_symbols for e in exprs)) | {Q1, Q2}
+    lines += [f"    let {s.name} = x[{i}];" for i, s in enumerate(X) if s in used]
+    lines += [f"    let {s.name} = xd[{i}];" for i, s in enumerate(XD) if s in used]
+    lines += [
+        "    let w0 = xd[1];",
+        "    let w1 = w0 + xd[2];",
+        "    let w2 = w1 + xd[3];",
+        "    let (s1, c1) = q1.sin_cos();",
+        "    let (s2, c2) = q2.sin_cos();",
+        "    let c12 = c1 * c2 - s1 * s2;",
+        "    let s12 = s1 * c2 + c1 * s2;",
+    ]
+    lines += [f"    let {t.name} = {rust(e)};" for t, e in temporaries]
+    lines += ["    let mut d = Mat8::zeros();"]
+    upper = [(i, j) for i in range(8) for j in range(i, 8)]
+    for (i, j), e in zip(upper, d_exprs):
+        if e == 0:
+            continue
+        lines.append(f"    d[({i}, {j})] = {rust(e)};")
+        if i != j:
+            lines.append(f"    d[({j}, {i})] = d[({i}, {j})];")
+    lines += ["    let h = Vec8::from(["]
+    lines += [f"        {rust(e)}," for e in h_exprs]
+    lines += ["    ]);", "    (d, h)", "}", ""]
+    return "\n".join(lines)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="compare with the committed file instead of writing it")
+    args = parser.parse_args()
+    text = render()
+    if args.check:
+        if OUTPUT.read_text() != text:
+            sys.exit(f"{OUTPUT.relative_to(ROOT)} differs from what {COMMAND} generates")
+        print(f"{OUTPUT.relative_to(ROOT)} is up to date")
+        return
+    OUTPUT.parent.mkdir(parents=True, exist_ok=True)
+    OUTPUT.write_text(text)
+    print(f"wrote {OUTPUT.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()
