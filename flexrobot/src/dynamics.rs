@@ -22,6 +22,7 @@
 //! the model uses.
 
 use crate::generated::lagrangian::{self, N_COEFFICIENTS};
+use crate::generated::mass_solve;
 use crate::kinematics::{LinkIntegrals, N_SHAPES, link_vectors};
 use crate::params::{ParamError, Params};
 use crate::state::{DELTA, N_DOF, N_X, Q0, Q1, QB, QM, State, joint_deflection};
@@ -113,6 +114,7 @@ impl Robot {
 
     /// Mass matrix D(x) and Coriolis/centrifugal vector h(x, ẋ) of Eq. (9), by the
     /// generated code.
+    #[inline]
     pub fn mass_and_bias(&self, x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {
         lagrangian::mass_and_bias(&self.coefficients, x, xd)
     }
@@ -170,7 +172,7 @@ impl Robot {
     }
 
     /// ẏ for the state y = [x, q_m, ẋ, q̇_m] and inputs u: Eq. (9)–(11) solved for ẍ
-    /// (Cholesky of D) and q̈_m.
+    /// (Cholesky of D over its sparsity, [`mass_solve`]) and q̈_m.
     pub fn derivative(&self, y: &State, u: &Inputs) -> Result<State, DynamicsError> {
         if y.iter().any(|v| !v.is_finite()) {
             return Err(DynamicsError::NonFinite { what: "the state" });
@@ -180,10 +182,8 @@ impl Robot {
         }
         let (x, xd) = split(y);
         let (d, h) = self.mass_and_bias(&x, &xd);
-        let chol = d
-            .cholesky()
+        let xdd = mass_solve::solve(&d, &(self.forces(y, u) - h))
             .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
-        let xdd = chol.solve(&(self.forces(y, u) - h));
         let (sigma, _) = joint_deflection(y);
         let mut dy = State::zeros();
         dy.fixed_rows_mut::<N_DOF>(0)

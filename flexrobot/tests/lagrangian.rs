@@ -299,6 +299,27 @@ fn generated_mass_matrix_and_bias_match_the_generalised_particle_sums() {
 }
 
 #[test]
+fn sparse_solve_matches_a_dense_cholesky() {
+    let robot = Robot::new(Params::default()).unwrap();
+    let mut rng = Rng(11);
+    let mut worst = 0.0f64;
+    for _ in 0..1000 {
+        let (x, b) = rng.state();
+        let d = robot.mass_matrix(&x);
+        let ours = flexrobot::generated::mass_solve::solve(&d, &b).unwrap();
+        let dense = d.cholesky().unwrap().solve(&b);
+        worst = worst.max(rel_err(&ours, &dense));
+    }
+    println!("sparse vs dense Cholesky solve, worst relative difference {worst:.2e}");
+    assert!(worst <= 1e-13, "{worst:e}");
+    let not_definite = -Mat8::identity();
+    assert_eq!(
+        flexrobot::generated::mass_solve::solve(&not_definite, &Vec8::zeros()),
+        None
+    );
+}
+
+#[test]
 fn linearised_frequencies_match_paper_notes() {
     // Undamped, motors free, about the paper's initial configuration (PAPER-NOTES.md).
     let p = Params::default();

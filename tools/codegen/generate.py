@@ -1,8 +1,9 @@
-"""Generate flexrobot/src/generated/lagrangian.rs: D(x) and h(x, ẋ) of Eq. (9) as straight-line
-Rust, derived symbolically from the kinetic energy (Eq. (6), docs/MODEL.md).
+"""Generate flexrobot/src/generated/{lagrangian,mass_solve}.rs: D(x) and h(x, ẋ) of Eq. (9) as
+straight-line Rust, derived symbolically from the kinetic energy (Eq. (6), docs/MODEL.md), and
+the solve of D ẍ = b unrolled over D's structural nonzeros.
 
-    .venv/bin/python tools/codegen/generate.py            # rewrite the Rust file
-    .venv/bin/python tools/codegen/generate.py --check    # exit 1 if it differs (tests/test_codegen.py)
+    .venv/bin/python tools/codegen/generate.py            # rewrite the Rust files
+    .venv/bin/python tools/codegen/generate.py --check    # exit 1 if one differs (tests/test_codegen.py)
 
 The derivation (see README.md beside this file):
 
@@ -22,6 +23,8 @@ The derivation (see README.md beside this file):
    (`coefficients`), the monomials at every evaluation (`mass_and_bias`) after common-
    subexpression elimination. h is written in the absolute angular rates θ̇_j instead of
    q̇0, q̇1, q̇2 (its centripetal terms are squares of single rates): 92 monomials instead of 220.
+5. D ẍ = b is solved by a Cholesky factorisation written out for the structural nonzeros of D
+   (8 of its 28 off-diagonal entries are exactly zero), in a greedy minimum-degree order.
 """
 
 import argparse
@@ -31,7 +34,7 @@ import sys
 import sympy as sp
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-OUTPUT = ROOT / "flexrobot" / "src" / "generated" / "lagrangian.rs"
+GENERATED = ROOT / "flexrobot" / "src" / "generated"
 COMMAND = "python tools/codegen/generate.py"
 
 # x in the order of flexrobot::state (QB, Q0, Q1, Q2, DELTA..DELTA+4).
@@ -220,8 +223,8 @@ HEADER = f"""\
 """
 
 
-def render():
-    d, h = mass_and_bias()
+def render_lagrangian(d, h):
+    """lagrangian.rs for the upper triangle `d` of D and `h`."""
     exprs, coefficients = with_coefficients(d + h)
     temporaries, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"))
     d_exprs, h_exprs = reduced[: len(d)], reduced[len(d) :]
@@ -259,6 +262,7 @@ def render():
         "}",
         "",
         "/// D(x) and h(x, ẋ) for the coefficients `k` of the robot's parameters.",
+        "#[inline]",
         "pub fn mass_and_bias(k: &[f64; N_COEFFICIENTS], x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {",
     ]
     used = set().union(*(e.free_symbols for e in exprs)) | {Q1, Q2}
@@ -288,19 +292,106 @@ def render():
     return "\n".join(lines)
 
 
+def elimination_order(nonzero):
+    """Greedy minimum degree on the graph of D's structural nonzeros (ties: lowest index)."""
+    graph = {i: {j for j in range(8) if j != i and nonzero(i, j)} for i in range(8)}
+    order = []
+    while graph:
+        v = min(graph, key=lambda i: (len(graph[i]), i))
+        neighbours = graph.pop(v)
+        for a in neighbours:
+            graph[a] |= neighbours - {a}
+            graph[a].discard(v)
+        order.append(v)
+    return order
+
+
+def render_solve(d):
+    """mass_solve.rs: D ẍ = b by a Cholesky factorisation unrolled over the structural
+    nonzeros of the upper triangle `d` of D, in a fill-reducing order."""
+    upper = [(i, j) for i in range(8) for j in range(i, 8)]
+    zero = {(i, j) for (i, j), e in zip(upper, d) if e == 0}
+    order = elimination_order(lambda i, j: (min(i, j), max(i, j)) not in zero)
+    pos = {v: n for n, v in enumerate(order)}
+    # l[(i, j)], i after j in the order: the factor's structural nonzeros.
+    l_nonzero = set()
+    for n, j in enumerate(order):
+        for i in order[n + 1 :]:
+            if (min(i, j), max(i, j)) not in zero or any(
+                (i, k) in l_nonzero and (j, k) in l_nonzero for k in order[:n]
+            ):
+                l_nonzero.add((i, j))
+    lines = [HEADER]
+    lines += [
+        "//! The solve of D ẍ = b (Eq. (9)) by a Cholesky factorisation D = L Lᵀ unrolled over the",
+        "//! structural nonzeros of D (its zeros are exact: tools/codegen/README.md), in the",
+        "//! fill-reducing elimination order "
+        + ", ".join(["q_b", "q0", "q1", "q2", "δ11", "δ12", "δ21", "δ22"][v] for v in order)
+        + ".",
+        "",
+        "#![allow(clippy::all)]",
+        "",
+        "use crate::dynamics::{Mat8, Vec8};",
+        "",
+        "/// ẍ with D ẍ = b, or `None` if D is not positive definite. Reads the lower triangle of D.",
+        "#[inline]",
+        "pub fn solve(d: &Mat8, b: &Vec8) -> Option<Vec8> {",
+    ]
+
+    def lname(i, j):
+        return f"l{i}{j}"
+
+    for n, j in enumerate(order):
+        terms = "".join(f" - {lname(j, k)} * {lname(j, k)}" for k in order[:n] if (j, k) in l_nonzero)
+        lines.append(f"    let s = d[({j}, {j})]{terms};")
+        lines.append("    if !(s > 0.0) {")
+        lines.append("        return None;")
+        lines.append("    }")
+        lines.append(f"    let {lname(j, j)} = s.sqrt();")
+        lines.append(f"    let r{j} = 1.0 / {lname(j, j)};")
+        for i in order[n + 1 :]:
+            if (i, j) not in l_nonzero:
+                continue
+            a = f"d[({max(i, j)}, {min(i, j)})]" if (min(i, j), max(i, j)) not in zero else "0.0"
+            terms = "".join(
+                f" - {lname(i, k)} * {lname(j, k)}"
+                for k in order[:n]
+                if (i, k) in l_nonzero and (j, k) in l_nonzero
+            )
+            value = f"({a}{terms})" if terms else a
+            lines.append(f"    let {lname(i, j)} = {value} * r{j};")
+    lines.append("    // L z = b, then Lᵀ ẍ = z.")
+    for n, i in enumerate(order):
+        terms = "".join(f" - {lname(i, k)} * z{k}" for k in order[:n] if (i, k) in l_nonzero)
+        lines.append(f"    let z{i} = (b[{i}]{terms}) * r{i};")
+    for n in reversed(range(8)):
+        i = order[n]
+        terms = "".join(f" - {lname(k, i)} * x{k}" for k in order[n + 1 :] if (k, i) in l_nonzero)
+        lines.append(f"    let x{i} = (z{i}{terms}) * r{i};")
+    lines.append("    Some(Vec8::from([" + ", ".join(f"x{i}" for i in range(8)) + "]))")
+    lines += ["}", ""]
+    return "\n".join(lines)
+
+
+def render():
+    """{file name: text} of every generated file."""
+    d, h = mass_and_bias()
+    return {"lagrangian.rs": render_lagrangian(d, h), "mass_solve.rs": render_solve(d)}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="compare with the committed file instead of writing it")
     args = parser.parse_args()
-    text = render()
-    if args.check:
-        if OUTPUT.read_text() != text:
-            sys.exit(f"{OUTPUT.relative_to(ROOT)} differs from what {COMMAND} generates")
-        print(f"{OUTPUT.relative_to(ROOT)} is up to date")
-        return
-    OUTPUT.parent.mkdir(parents=True, exist_ok=True)
-    OUTPUT.write_text(text)
-    print(f"wrote {OUTPUT.relative_to(ROOT)}")
+    for name, text in render().items():
+        path = GENERATED / name
+        if args.check:
+            if not path.exists() or path.read_text() != text:
+                sys.exit(f"{path.relative_to(ROOT)} differs from what {COMMAND} generates")
+            print(f"{path.relative_to(ROOT)} is up to date")
+        else:
+            path.write_text(text)
+            print(f"wrote {path.relative_to(ROOT)}")
 
 
 if __name__ == "__main__":

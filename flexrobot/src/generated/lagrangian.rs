@@ -73,6 +73,7 @@ pub fn coefficients(
 }
 
 /// D(x) and h(x, ẋ) for the coefficients `k` of the robot's parameters.
+#[inline]
 pub fn mass_and_bias(k: &[f64; N_COEFFICIENTS], x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {
     let q_b = x[0];
     let q1 = x[2];

@@ -3,3 +3,5 @@
 
 #[rustfmt::skip]
 pub mod lagrangian;
+#[rustfmt::skip]
+pub mod mass_solve;
