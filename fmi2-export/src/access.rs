@@ -2,34 +2,48 @@
 //! variables `fmi2Set*` may change in which state (FMI 2.0 section 2.2.7, the footnotes
 //! of the state-machine tables).
 
-use std::collections::HashMap;
-
 use model_description::{BaseType, Causality, Initial, ModelInfo, Variability, Variable};
 
 use crate::model::Interface;
 use crate::state_machine::State;
 
-/// The table's variables by `(base type, value reference)`.
+/// The table's variables sorted by `(base type, value reference)`, looked up by binary
+/// search on one integer key (every `fmi2Get*`/`fmi2Set*` value goes through it: a few
+/// integer comparisons instead of hashing).
 #[derive(Debug)]
 pub(crate) struct VariableIndex {
-    by_ref: HashMap<(BaseType, u32), &'static Variable>,
+    keys: Vec<u64>,
+    variables: Vec<&'static Variable>,
+}
+
+/// `(base type, vr)` as one integer, ordered like the pair.
+fn key(base: BaseType, vr: u32) -> u64 {
+    (base as u64) << 32 | u64::from(vr)
 }
 
 impl VariableIndex {
     pub(crate) fn new(info: &ModelInfo) -> Self {
-        Self {
-            by_ref: info
-                .variables
-                .iter()
-                .map(|v| ((v.kind.base_type(), v.vr), v))
-                .collect(),
-        }
+        let mut by_key: Vec<_> = info
+            .variables
+            .iter()
+            .map(|v| (key(v.kind.base_type(), v.vr), v))
+            .collect();
+        by_key.sort_by_key(|(k, _)| *k);
+        let (keys, variables) = by_key.into_iter().unzip();
+        Self { keys, variables }
+    }
+
+    fn find(&self, base: BaseType, vr: u32) -> Option<&'static Variable> {
+        self.keys
+            .binary_search(&key(base, vr))
+            .ok()
+            .map(|i| self.variables[i])
     }
 
     /// The variable of base type `base` with value reference `vr`, or a message naming
     /// the reference (and its real type, if it exists with another one).
     pub(crate) fn get(&self, base: BaseType, vr: u32) -> Result<&'static Variable, String> {
-        if let Some(v) = self.by_ref.get(&(base, vr)) {
+        if let Some(v) = self.find(base, vr) {
             return Ok(v);
         }
         let others: Vec<String> = [
@@ -40,8 +54,7 @@ impl VariableIndex {
         ]
         .into_iter()
         .filter_map(|b| {
-            self.by_ref
-                .get(&(b, vr))
+            self.find(b, vr)
                 .map(|v| format!("`{}` is {}", v.name, b.name()))
         })
         .collect();
