@@ -21,6 +21,7 @@
 //! the Lagrangian ([`crate::generated::lagrangian`]), about five times cheaper, and is what
 //! the model uses.
 
+use crate::finite::first_non_finite;
 use crate::generated::lagrangian::{self, N_COEFFICIENTS};
 use crate::generated::mass_solve;
 use crate::kinematics::{LinkIntegrals, N_SHAPES, link_vectors};
@@ -173,8 +174,9 @@ impl Robot {
 
     /// ẏ for the state y = [x, q_m, ẋ, q̇_m] and inputs u: Eq. (9)–(11) solved for ẍ
     /// (Cholesky of D over its sparsity, [`mass_solve`]) and q̈_m.
+    #[inline]
     pub fn derivative(&self, y: &State, u: &Inputs) -> Result<State, DynamicsError> {
-        if y.iter().any(|v| !v.is_finite()) {
+        if first_non_finite(y).is_some() {
             return Err(DynamicsError::NonFinite { what: "the state" });
         }
         if !(u.tau0.is_finite() && u.tau_m.iter().chain(&u.d).all(|v| v.is_finite())) {
@@ -265,7 +267,7 @@ impl Robot {
                 COORDINATES[i - N_DOF].rate
             }
         };
-        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+        if let Some(i) = first_non_finite(y) {
             return Err(DomainError {
                 name: names(i),
                 value: y[i],

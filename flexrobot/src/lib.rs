@@ -13,6 +13,7 @@ pub mod control;
 pub mod controller;
 pub mod decomposition;
 pub mod dynamics;
+pub mod finite;
 pub mod generated;
 pub mod integrate;
 pub mod kinematics;

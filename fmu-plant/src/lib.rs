@@ -42,6 +42,29 @@ pub struct Plant {
 struct Running {
     robot: Robot,
     stepper: Integrator<N_STATES>,
+    /// The state, inputs and derivative ẏ at the end of the last step, if the integrator
+    /// computed ẏ there (Dormand–Prince's last stage).
+    last_stage: Option<LastStage>,
+}
+
+/// ẏ = f(y, u) at the end of a step, reused as the first stage of the next step when the
+/// state and inputs are bit for bit those it was computed for (f does not depend on t):
+/// the step's result is then the same as with f evaluated afresh, one evaluation cheaper.
+/// Not part of the serialised FMU state: a restored instance evaluates f itself, to the
+/// same bits.
+#[derive(Clone, Copy, Debug)]
+struct LastStage {
+    y: State,
+    inputs: [f64; 6],
+    dy: State,
+}
+
+impl LastStage {
+    /// ẏ if it was computed for exactly this state and these inputs.
+    fn derivative_at(&self, y: &State, inputs: &[f64; 6]) -> Option<&State> {
+        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits());
+        (same(self.y.as_slice(), y.as_slice()) && same(&self.inputs, inputs)).then_some(&self.dy)
+    }
 }
 
 impl Default for Plant {
@@ -141,7 +164,11 @@ impl Model for Plant {
         robot
             .check_domain(&self.y)
             .map_err(|e| ModelError::error(format!("invalid initial state: {e}")))?;
-        self.running = Some(Running { robot, stepper });
+        self.running = Some(Running {
+            robot,
+            stepper,
+            last_stage: None,
+        });
         Ok(())
     }
 
@@ -212,13 +239,10 @@ impl Model for Plant {
             .as_mut()
             .ok_or_else(|| ModelError::error("the model is not initialised"))?;
         let robot = running.robot;
-        // A non-finite trial state is handed back as NaN so that Dormand–Prince rejects
-        // the trial step and retries smaller instead of giving up at once. A finite state
-        // outside the model's domain ends the step where it happens, naming the variable.
+        // The integrator never evaluates f at a non-finite trial state (it rejects the
+        // trial step and retries smaller). A finite state outside the model's domain ends
+        // the step where it happens, naming the variable.
         let rhs = |tau: f64, y: &State| {
-            if y.iter().any(|v| !v.is_finite()) {
-                return Ok(State::repeat(f64::NAN));
-            }
             robot
                 .check_domain(y)
                 .map_err(|e| format!("at t = {tau} s: {e}"))?;
@@ -226,8 +250,12 @@ impl Model for Plant {
                 .derivative(y, &u)
                 .map_err(|e| format!("at t = {tau} s: {e}"))
         };
-        let y1 = match running.stepper.advance(rhs, t, &self.y, t + h) {
-            Ok((y1, _)) => y1,
+        let dy0 = running
+            .last_stage
+            .as_ref()
+            .and_then(|s| s.derivative_at(&self.y, &self.inputs));
+        let (y1, dy1) = match running.stepper.advance_fsal(rhs, t, &self.y, dy0, t + h) {
+            Ok(a) => (a.y, a.dy),
             Err(IntegrateError::NonFinite { t, index }) => {
                 return Err(ModelError::discard(format!(
                     "{} became non-finite at t = {t} s",
@@ -244,6 +272,11 @@ impl Model for Plant {
         robot
             .check_domain(&y1)
             .map_err(|e| ModelError::discard(format!("at t = {} s: {e}", t + h)))?;
+        running.last_stage = dy1.map(|dy| LastStage {
+            y: y1,
+            inputs: self.inputs,
+            dy,
+        });
         self.y = y1;
         Ok(())
     }
@@ -343,6 +376,36 @@ mod tests {
         q.do_step(0.01, 0.01).unwrap();
         assert_eq!(p.y, q.y);
         assert!(Plant::deserialize(&bytes[..bytes.len() - 1]).is_err());
+    }
+
+    #[test]
+    fn reusing_the_last_stage_changes_no_bit() {
+        // `a` steps on, reusing its last stage while state and inputs are unchanged; `b` is
+        // restored from `a`'s serialised state before every step, so it evaluates afresh.
+        let mut a = Plant::default();
+        a.set_real(vr::POSITION + 4, 0.01).unwrap();
+        a.exit_initialization().unwrap();
+        for k in 0..20 {
+            if k == 10 {
+                a.set_real(vr::INPUT + 1, 0.5).unwrap();
+            }
+            let mut bytes = Vec::new();
+            a.serialize(&mut bytes);
+            let mut b = Plant::deserialize(&bytes).unwrap();
+            let reused = |p: &Plant| {
+                let r = p.running.as_ref().unwrap();
+                let stage = r.last_stage.as_ref();
+                stage
+                    .and_then(|s| s.derivative_at(&p.y, &p.inputs))
+                    .is_some()
+            };
+            assert_eq!(reused(&a), k != 0 && k != 10, "step {k}");
+            assert!(!reused(&b));
+            let t = k as f64 * 1e-3;
+            a.do_step(t, 1e-3).unwrap();
+            b.do_step(t, 1e-3).unwrap();
+            assert_eq!(a.y.map(f64::to_bits), b.y.map(f64::to_bits), "step {k}");
+        }
     }
 
     #[test]

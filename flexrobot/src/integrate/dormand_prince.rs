@@ -20,24 +20,21 @@ impl<const N: usize> Integrator<N> {
         self.h_min.max(10.0 * f64::EPSILON * t.abs())
     }
 
-    /// Dormand–Prince integration over `[t0, t1]`, `t1 > t0`, finite `y0`.
-    /// Returns the solution, the statistics and the step to carry.
+    /// Dormand–Prince integration over `[t0, t1]`, `t1 > t0`, finite `y0` and
+    /// `k1 = f(t0, y0)`, counting into `stats`. Returns the solution, its derivative
+    /// (the last stage) and the step to carry.
     pub(super) fn advance_dp<F, E>(
         &self,
         f: &mut F,
         t0: f64,
         y0: &SVector<f64, N>,
+        mut k1: SVector<f64, N>,
         t1: f64,
-    ) -> Result<(SVector<f64, N>, Stats, f64), IntegrateError<E>>
+        stats: &mut Stats,
+    ) -> Result<(SVector<f64, N>, SVector<f64, N>, f64), IntegrateError<E>>
     where
         F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
     {
-        let mut stats = Stats::default();
-        let mut k1 =
-            match eval_checked(f, t0, y0, &mut stats.evaluations).map_err(IntegrateError::Rhs)? {
-                Ok(k) => k,
-                Err(index) => return Err(IntegrateError::NonFinite { t: t0, index }),
-            };
         let mut h = match self.carried_h {
             Some(h) => h,
             None => initial_step(f, t0, y0, &k1, t1, &self.tolerances, &mut stats.evaluations)
@@ -93,7 +90,7 @@ impl<const N: usize> Integrator<N> {
                             (FAC_MAX * h_step).max(h)
                         };
                         let h_next = (h_step * raw).clamp(FAC_MIN * h_step, upper);
-                        return Ok((y_new, stats, h_next));
+                        return Ok((y_new, k7, h_next));
                     }
                     let fac_max = if just_rejected { 1.0 } else { FAC_MAX };
                     h = h_step * raw.clamp(FAC_MIN, fac_max);

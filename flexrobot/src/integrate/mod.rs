@@ -75,9 +75,13 @@
 //! cloning the integrator), e.g. for rollback in a co-simulation master.
 //! A failed call leaves the carried step unchanged.
 //!
-//! The FSAL derivative is *not* carried across calls: each call evaluates
-//! `f(t0, y0)` afresh, because the caller may have changed the inputs of the
-//! model (or the state) between calls. This costs one evaluation per call.
+//! The FSAL derivative is *not* carried across calls by the integrator:
+//! [`Integrator::advance`] evaluates `f(t0, y0)` afresh, because the caller may
+//! have changed the inputs of the model (or the state) between calls. This
+//! costs one evaluation per call. A caller that knows that neither changed can
+//! hand it back with [`Integrator::advance_fsal`], which returns the last stage
+//! `f(t1, y(t1))` of one call for the next: the result is bit for bit the same,
+//! one evaluation cheaper.
 //!
 //! # Fixed-step RK4 and communication steps
 //!
@@ -100,6 +104,7 @@ mod tests;
 pub use config::{ConfigError, Method, Tolerances};
 pub use error::{IntegrateError, Stats};
 
+pub(crate) use crate::finite::first_non_finite;
 use nalgebra::SVector;
 
 /// Default absolute minimum step size in seconds (see the module docs).
@@ -107,6 +112,17 @@ pub const DEFAULT_H_MIN: f64 = 1e-14;
 
 /// Default maximum number of attempted steps per [`Integrator::advance`].
 pub const DEFAULT_MAX_STEPS: u64 = 1_000_000;
+
+/// What [`Integrator::advance_fsal`] returns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Advanced<const N: usize> {
+    /// y(t1).
+    pub y: SVector<f64, N>,
+    /// The work done.
+    pub stats: Stats,
+    /// f(t1, y(t1)), if the method computed it (Dormand–Prince's last stage).
+    pub dy: Option<SVector<f64, N>>,
+}
 
 /// ODE integrator for a state of dimension `N`.
 ///
@@ -215,11 +231,32 @@ impl<const N: usize> Integrator<N> {
     /// is unchanged. `t1 == t0` returns `y0` without evaluating `f`.
     pub fn advance<F, E>(
         &mut self,
-        mut f: F,
+        f: F,
         t0: f64,
         y0: &SVector<f64, N>,
         t1: f64,
     ) -> Result<(SVector<f64, N>, Stats), IntegrateError<E>>
+    where
+        F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
+    {
+        self.advance_fsal(f, t0, y0, None, t1)
+            .map(|a| (a.y, a.stats))
+    }
+
+    /// [`Self::advance`] with the derivative at the start supplied by the caller: `dy0`,
+    /// if given, must be what `f(t0, y0)` returns, bit for bit (typically the `dy1` of the
+    /// previous call, when neither the state nor `f` changed since: "first same as
+    /// last"); it replaces that evaluation, so the result is the same as without it. Also
+    /// returns `dy1 = f(t1, y(t1))` when the method computed it (Dormand–Prince: its
+    /// last stage; RK4: `None`).
+    pub fn advance_fsal<F, E>(
+        &mut self,
+        mut f: F,
+        t0: f64,
+        y0: &SVector<f64, N>,
+        dy0: Option<&SVector<f64, N>>,
+        t1: f64,
+    ) -> Result<Advanced<N>, IntegrateError<E>>
     where
         F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
     {
@@ -230,22 +267,35 @@ impl<const N: usize> Integrator<N> {
             return Err(IntegrateError::NonFinite { t: t0, index });
         }
         if t1 == t0 {
-            return Ok((*y0, Stats::default()));
+            return Ok(Advanced {
+                y: *y0,
+                stats: Stats::default(),
+                dy: dy0.copied(),
+            });
         }
+        let mut stats = Stats::default();
+        let k1 = match dy0 {
+            Some(dy0) => first_non_finite(dy0).map_or(Ok(*dy0), Err),
+            None => {
+                eval_checked(&mut f, t0, y0, &mut stats.evaluations).map_err(IntegrateError::Rhs)?
+            }
+        }
+        .map_err(|index| IntegrateError::NonFinite { t: t0, index })?;
         match self.method {
             Method::DormandPrince45 => {
-                let (y, stats, h_next) = self.advance_dp(&mut f, t0, y0, t1)?;
+                let (y, dy, h_next) = self.advance_dp(&mut f, t0, y0, k1, t1, &mut stats)?;
                 self.carried_h = Some(h_next);
-                Ok((y, stats))
+                Ok(Advanced {
+                    y,
+                    stats,
+                    dy: Some(dy),
+                })
             }
-            Method::Rk4 { h } => self.advance_rk4(&mut f, t0, y0, t1, h),
+            Method::Rk4 { h } => self
+                .advance_rk4(&mut f, t0, y0, k1, t1, h, &mut stats)
+                .map(|y| Advanced { y, stats, dy: None }),
         }
     }
-}
-
-/// Index of the first non-finite component of `v`.
-pub(super) fn first_non_finite<const N: usize>(v: &SVector<f64, N>) -> Option<usize> {
-    v.iter().position(|x| !x.is_finite())
 }
 
 /// Evaluates `f(t, y)` unless `y` is non-finite; the inner `Err` is the index

@@ -9,15 +9,19 @@ use super::{IntegrateError, Integrator, Stats, eval_checked, first_non_finite};
 const RK4_SLACK: f64 = 1e-9;
 
 impl<const N: usize> Integrator<N> {
-    /// Fixed-step RK4 over `[t0, t1]`, `t1 > t0`, finite `y0`.
+    /// Fixed-step RK4 over `[t0, t1]`, `t1 > t0`, finite `y0` and `k1 = f(t0, y0)`,
+    /// counting into `stats`.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn advance_rk4<F, E>(
         &self,
         f: &mut F,
         t0: f64,
         y0: &SVector<f64, N>,
+        k1: SVector<f64, N>,
         t1: f64,
         h: f64,
-    ) -> Result<(SVector<f64, N>, Stats), IntegrateError<E>>
+        stats: &mut Stats,
+    ) -> Result<SVector<f64, N>, IntegrateError<E>>
     where
         F: FnMut(f64, &SVector<f64, N>) -> Result<SVector<f64, N>, E>,
     {
@@ -29,8 +33,8 @@ impl<const N: usize> Integrator<N> {
         }
         let n = (ratio as u64).max(1);
         let hs = span / n as f64;
-        let mut stats = Stats::default();
         let mut y = *y0;
+        let mut first = Some(k1);
         for k in 0..n {
             let t = t0 + k as f64 * hs;
             let t_end = if k + 1 == n {
@@ -50,7 +54,10 @@ impl<const N: usize> Integrator<N> {
                 Ok(Ok(k)) => Ok(k),
             };
             let half = 0.5 * hs;
-            let k1 = eval(t, &y)?;
+            let k1 = match first.take() {
+                Some(k1) => k1,
+                None => eval(t, &y)?,
+            };
             let k2 = eval(t_mid, &SVector::from_fn(|i, _| y[i] + half * k1[i]))?;
             let k3 = eval(t_mid, &SVector::from_fn(|i, _| y[i] + half * k2[i]))?;
             let k4 = eval(t_end, &SVector::from_fn(|i, _| y[i] + hs * k3[i]))?;
@@ -61,6 +68,6 @@ impl<const N: usize> Integrator<N> {
             }
             stats.steps += 1;
         }
-        Ok((y, stats))
+        Ok(y)
     }
 }

@@ -249,6 +249,42 @@ fn continuation_consistent_and_reuses_step() {
 }
 
 #[test]
+fn carried_fsal_stage_gives_the_same_bits_one_evaluation_cheaper() {
+    for method in [Method::DormandPrince45, Method::Rk4 { h: 0.03 }] {
+        let mut fresh = Integrator::<2>::new(method, Tolerances::default()).unwrap();
+        let mut reusing = fresh.clone();
+        let (mut y_fresh, mut y_reusing) = (Vector2::new(1.0, 0.0), Vector2::new(1.0, 0.0));
+        let mut dy: Option<Vector2<f64>> = None;
+        let (mut n_fresh, mut n_reusing) = (0, 0);
+        for k in 0..20 {
+            let (t0, t1) = (k as f64 * 0.1, (k + 1) as f64 * 0.1);
+            let (y1, s) = fresh.advance(oscillator, t0, &y_fresh, t1).unwrap();
+            (y_fresh, n_fresh) = (y1, n_fresh + s.evaluations);
+            let a = reusing
+                .advance_fsal(oscillator, t0, &y_reusing, dy.as_ref(), t1)
+                .unwrap();
+            let (y1, dy1) = (a.y, a.dy);
+            (y_reusing, n_reusing) = (y1, n_reusing + a.stats.evaluations);
+            assert_eq!(y_fresh.map(f64::to_bits), y_reusing.map(f64::to_bits));
+            match method {
+                Method::DormandPrince45 => {
+                    let dy1 = dy1.unwrap();
+                    assert_eq!(dy1, oscillator(t1, &y1).unwrap());
+                    dy = Some(dy1);
+                }
+                // RK4 does not evaluate at t1; the caller supplies f(t1, y1) itself.
+                Method::Rk4 { .. } => {
+                    assert_eq!(dy1, None);
+                    dy = Some(oscillator(t1, &y1).unwrap());
+                }
+            }
+        }
+        assert_eq!(fresh, reusing);
+        assert_eq!(n_fresh - n_reusing, 19, "{method:?}");
+    }
+}
+
+#[test]
 fn short_communication_steps_keep_natural_step() {
     // 1 ms calls on a slow problem: the carried step must not collapse to
     // the communication step (it may exceed it).
