@@ -2,42 +2,60 @@
 //! variables `fmi2Set*` may change in which state (FMI 2.0 section 2.2.7, the footnotes
 //! of the state-machine tables).
 
+use std::collections::HashMap;
+
 use model_description::{BaseType, Causality, Initial, ModelInfo, Variability, Variable};
 
 use crate::model::Interface;
 use crate::state_machine::State;
 
-/// The table's variables sorted by `(base type, value reference)`, looked up by binary
-/// search on one integer key (every `fmi2Get*`/`fmi2Set*` value goes through it: a few
-/// integer comparisons instead of hashing).
+/// The table's variables by `(base type, value reference)`. Every value of every
+/// `fmi2Get*`/`fmi2Set*` call is looked up here, so value references below
+/// [`DENSE_LIMIT`] (all of this workspace's) index a vector per base type directly; any
+/// others are found in a map.
 #[derive(Debug)]
 pub(crate) struct VariableIndex {
-    keys: Vec<u64>,
-    variables: Vec<&'static Variable>,
+    /// `dense[base][vr]`, for `vr < DENSE_LIMIT`.
+    dense: [Vec<Option<&'static Variable>>; 4],
+    /// The variables with larger value references.
+    sparse: HashMap<(BaseType, u32), &'static Variable>,
 }
 
-/// `(base type, vr)` as one integer, ordered like the pair.
-fn key(base: BaseType, vr: u32) -> u64 {
-    (base as u64) << 32 | u64::from(vr)
-}
+/// Value references up to this bound are looked up by indexing (a table of at most this
+/// many slots per base type).
+pub(crate) const DENSE_LIMIT: u32 = 1 << 12;
 
 impl VariableIndex {
     pub(crate) fn new(info: &ModelInfo) -> Self {
-        let mut by_key: Vec<_> = info
-            .variables
-            .iter()
-            .map(|v| (key(v.kind.base_type(), v.vr), v))
-            .collect();
-        by_key.sort_by_key(|(k, _)| *k);
-        let (keys, variables) = by_key.into_iter().unzip();
-        Self { keys, variables }
+        Self::of(info.variables)
+    }
+
+    fn of(variables: &'static [Variable]) -> Self {
+        let mut index = Self {
+            dense: Default::default(),
+            sparse: HashMap::new(),
+        };
+        for v in variables {
+            let base = v.kind.base_type();
+            if v.vr < DENSE_LIMIT {
+                let slots = &mut index.dense[base as usize];
+                if slots.len() <= v.vr as usize {
+                    slots.resize(v.vr as usize + 1, None);
+                }
+                slots[v.vr as usize] = Some(v);
+            } else {
+                index.sparse.insert((base, v.vr), v);
+            }
+        }
+        index
     }
 
     fn find(&self, base: BaseType, vr: u32) -> Option<&'static Variable> {
-        self.keys
-            .binary_search(&key(base, vr))
-            .ok()
-            .map(|i| self.variables[i])
+        match self.dense[base as usize].get(vr as usize) {
+            Some(slot) => *slot,
+            None if vr < DENSE_LIMIT => None,
+            None => self.sparse.get(&(base, vr)).copied(),
+        }
     }
 
     /// The variable of base type `base` with value reference `vr`, or a message naming
@@ -146,6 +164,42 @@ mod tests {
             description: "x",
             kind,
         }
+    }
+
+    #[test]
+    fn value_references_are_found_below_and_above_the_dense_limit() {
+        let table: &'static [Variable] = Box::leak(Box::new([
+            Variable {
+                vr: 3,
+                ..var(Input, Variability::Continuous, None)
+            },
+            Variable {
+                vr: DENSE_LIMIT + 7,
+                ..var(Output, Variability::Continuous, None)
+            },
+            Variable {
+                vr: 3,
+                kind: Kind::Boolean { start: Some(false) },
+                ..var(Parameter, Variability::Fixed, Some(Initial::Exact))
+            },
+        ]));
+        let index = VariableIndex::of(table);
+        assert_eq!(index.find(BaseType::Real, 3), Some(&table[0]));
+        assert_eq!(index.find(BaseType::Real, DENSE_LIMIT + 7), Some(&table[1]));
+        assert_eq!(index.find(BaseType::Boolean, 3), Some(&table[2]));
+        for (base, vr) in [
+            (BaseType::Real, 2),
+            (BaseType::Real, 4),
+            (BaseType::Integer, 3),
+        ] {
+            assert_eq!(index.find(base, vr), None, "{base:?} {vr}");
+        }
+        assert_eq!(index.find(BaseType::Real, DENSE_LIMIT + 6), None);
+        let err = index.get(BaseType::Integer, 3).unwrap_err();
+        assert!(
+            err.contains("unknown Integer value reference 3") && err.contains("is Real"),
+            "{err}"
+        );
     }
 
     #[track_caller]
