@@ -324,11 +324,16 @@ impl Controller {
     /// ż of the hybrid-trajectory generator, ë_h = F − K1 ė_h − K2 e_h (Eq. (36), with the
     /// printed "K2 ė_h" read as K2 e_h).
     pub fn hybrid_derivative(&self, y: &State, desired: &Desired, z: &Hybrid) -> Hybrid {
+        self.hybrid_derivative_with(&self.virtual_force(y, desired), z)
+    }
+
+    /// [`Self::hybrid_derivative`] for the virtual force F already computed.
+    fn hybrid_derivative_with(&self, force: &Vector3<f64>, z: &Hybrid) -> Hybrid {
         let (eh, ehd) = (
             z.fixed_rows::<3>(0).into_owned(),
             z.fixed_rows::<3>(3).into_owned(),
         );
-        let ehdd = self.virtual_force(y, desired) - self.k1 * ehd - self.k2 * eh;
+        let ehdd = force - self.k1 * ehd - self.k2 * eh;
         let mut dz = Hybrid::zeros();
         dz.fixed_rows_mut::<3>(0).copy_from(&ehd);
         dz.fixed_rows_mut::<3>(3).copy_from(&ehdd);
@@ -344,7 +349,7 @@ impl Controller {
         let slow = slow_subsystem(&self.nominal, &self.kc, &x, &xd)?;
         let force = self.virtual_force(y, desired);
         let (q_ref, qd_ref, qdd_ref) = if self.mode.suppresses_vibration() {
-            let dz = self.hybrid_derivative(y, desired, z);
+            let dz = self.hybrid_derivative_with(&force, z);
             let eh = z.fixed_rows::<3>(0).into_owned();
             let ehd = z.fixed_rows::<3>(3).into_owned();
             (

@@ -53,15 +53,17 @@ pub fn slow_subsystem(robot: &Robot, kc: &Matrix2<f64>, x: &Vec8, xd: &Vec8) -> 
         .into_owned()
         .cholesky()?
         .inverse();
-    let k = Matrix4::from_diagonal(&Vector4::from(robot.modal_stiffness()));
+    // K_δ is diagonal: K_δ δ and R22⁻¹ K_δ scale components and columns.
+    let k = Vector4::from(robot.modal_stiffness());
     let delta = x.fixed_rows::<4>(DELTA).into_owned();
     let h_q = h.fixed_rows::<3>(Q0).into_owned();
     let h_d = h.fixed_rows::<4>(DELTA).into_owned();
+    let r22_inv_r21 = r22_inv * r21;
     Some(Slow {
-        m: r11 - r12 * r22_inv * r21,
-        n: h_q - r12 * r22_inv * (h_d + k * delta),
-        r22_inv_r21: r22_inv * r21,
-        r22_inv_k: r22_inv * k,
+        m: r11 - r12 * r22_inv_r21,
+        n: h_q - r12 * (r22_inv * (h_d + k.component_mul(&delta))),
+        r22_inv_r21,
+        r22_inv_k: Matrix4::from_fn(|i, j| r22_inv[(i, j)] * k[j]),
     })
 }
 

@@ -106,14 +106,6 @@ impl IfsmController {
         Controller::new(mode, nominal, gains, y).map_err(|e| ModelError::error(e.to_string()))
     }
 
-    /// The controller: the designed one, or during initialisation one designed now.
-    fn controller(&self) -> ModelResult<Controller> {
-        match self.controller {
-            Some(c) => Ok(c),
-            None => self.design(&self.y),
-        }
-    }
-
     fn z_now(&self) -> Hybrid {
         match self.controller {
             Some(_) => self.z,
@@ -127,7 +119,16 @@ impl IfsmController {
         if let Some(cmd) = self.cached {
             return Ok(cmd);
         }
-        let c = self.controller()?;
+        // The designed controller (by reference: it is large), or during initialisation
+        // one designed now.
+        let designed;
+        let c = match &self.controller {
+            Some(c) => c,
+            None => {
+                designed = self.design(&self.y)?;
+                &designed
+            }
+        };
         let cmd = c
             .command(&self.y, &self.desired(self.time), &self.z_now())
             .ok_or_else(|| {
@@ -259,6 +260,7 @@ impl Model for IfsmController {
         self.cached = None;
         let c = self
             .controller
+            .as_ref()
             .ok_or_else(|| ModelError::error("the controller is not initialised"))?;
         if c.mode().suppresses_vibration() {
             let y = self.y;
