@@ -12,18 +12,39 @@ use crate::state_machine::State;
 /// The table's variables by `(base type, value reference)`. Every value of every
 /// `fmi2Get*`/`fmi2Set*` call is looked up here, so value references below
 /// [`DENSE_LIMIT`] (all of this workspace's) index a vector per base type directly; any
-/// others are found in a map.
+/// others are found in a map. Each entry also holds [`check_settable`]'s verdict for every
+/// interface and state, so that a set checks one bit.
 #[derive(Debug)]
 pub(crate) struct VariableIndex {
     /// `dense[base][vr]`, for `vr < DENSE_LIMIT`.
-    dense: [Vec<Option<&'static Variable>>; 4],
+    dense: [Vec<Option<Entry>>; 4],
     /// The variables with larger value references.
-    sparse: HashMap<(BaseType, u32), &'static Variable>,
+    sparse: HashMap<(BaseType, u32), Entry>,
 }
 
 /// Value references up to this bound are looked up by indexing (a table of at most this
 /// many slots per base type).
 pub(crate) const DENSE_LIMIT: u32 = 1 << 12;
+
+/// A variable and the states in which `fmi2Set*` may change it: bit `state as u32` of
+/// `settable[interface as usize]`.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    var: &'static Variable,
+    settable: [u16; 2],
+}
+
+impl Entry {
+    fn new(var: &'static Variable) -> Self {
+        let settable = [Interface::CoSimulation, Interface::ModelExchange].map(|interface| {
+            State::ALL
+                .iter()
+                .filter(|&&s| check_settable(var, interface, s).is_ok())
+                .fold(0, |mask, &s| mask | 1 << s as u32)
+        });
+        Self { var, settable }
+    }
+}
 
 impl VariableIndex {
     pub(crate) fn new(info: &ModelInfo) -> Self {
@@ -36,25 +57,45 @@ impl VariableIndex {
             sparse: HashMap::new(),
         };
         for v in variables {
-            let base = v.kind.base_type();
+            let (base, entry) = (v.kind.base_type(), Entry::new(v));
             if v.vr < DENSE_LIMIT {
                 let slots = &mut index.dense[base as usize];
                 if slots.len() <= v.vr as usize {
                     slots.resize(v.vr as usize + 1, None);
                 }
-                slots[v.vr as usize] = Some(v);
+                slots[v.vr as usize] = Some(entry);
             } else {
-                index.sparse.insert((base, v.vr), v);
+                index.sparse.insert((base, v.vr), entry);
             }
         }
         index
     }
 
-    fn find(&self, base: BaseType, vr: u32) -> Option<&'static Variable> {
+    fn entry(&self, base: BaseType, vr: u32) -> Option<Entry> {
         match self.dense[base as usize].get(vr as usize) {
             Some(slot) => *slot,
             None if vr < DENSE_LIMIT => None,
             None => self.sparse.get(&(base, vr)).copied(),
+        }
+    }
+
+    fn find(&self, base: BaseType, vr: u32) -> Option<&'static Variable> {
+        self.entry(base, vr).map(|e| e.var)
+    }
+
+    /// [`Self::get`] for `fmi2Set*` in `state` of `interface`: also the message of
+    /// [`check_settable`] if the variable may not be set there.
+    pub(crate) fn get_settable(
+        &self,
+        base: BaseType,
+        vr: u32,
+        interface: Interface,
+        state: State,
+    ) -> Result<&'static Variable, String> {
+        match self.entry(base, vr) {
+            Some(e) if e.settable[interface as usize] & 1 << state as u32 != 0 => Ok(e.var),
+            Some(e) => check_settable(e.var, interface, state).map(|()| e.var),
+            None => self.get(base, vr),
         }
     }
 
@@ -195,6 +236,32 @@ mod tests {
             assert_eq!(index.find(base, vr), None, "{base:?} {vr}");
         }
         assert_eq!(index.find(BaseType::Real, DENSE_LIMIT + 6), None);
+        let (cs, me) = (Interface::CoSimulation, Interface::ModelExchange);
+        for state in State::ALL {
+            for (i, v) in table.iter().enumerate() {
+                let settable = index
+                    .get_settable(v.kind.base_type(), v.vr, cs, state)
+                    .is_ok();
+                assert_eq!(
+                    settable,
+                    check_settable(v, cs, state).is_ok(),
+                    "{i} {state:?}"
+                );
+                let settable = index
+                    .get_settable(v.kind.base_type(), v.vr, me, state)
+                    .is_ok();
+                assert_eq!(
+                    settable,
+                    check_settable(v, me, state).is_ok(),
+                    "{i} {state:?}"
+                );
+            }
+        }
+        let refused = index.get_settable(BaseType::Boolean, 3, cs, StepComplete);
+        assert_eq!(
+            refused,
+            Err(check_settable(&table[2], cs, StepComplete).unwrap_err())
+        );
         let err = index.get(BaseType::Integer, 3).unwrap_err();
         assert!(
             err.contains("unknown Integer value reference 3") && err.contains("is Real"),

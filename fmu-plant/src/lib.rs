@@ -173,14 +173,13 @@ impl Model for Plant {
     }
 
     fn get_real(&mut self, r: u32) -> ModelResult<f64> {
-        let (sigma, sigma_dot) = joint_deflection(&self.y);
         Ok(match r {
             _ if r < vr::ACCELERATION => self.y[r as usize],
             _ if r < vr::SIGMA => {
                 self.derivative()?[(N_DOF as u32 + r - vr::ACCELERATION) as usize]
             }
-            _ if r < vr::SIGMA_DOT => sigma[(r - vr::SIGMA) as usize],
-            _ if r < vr::ENERGY => sigma_dot[(r - vr::SIGMA_DOT) as usize],
+            _ if r < vr::SIGMA_DOT => joint_deflection(&self.y).0[(r - vr::SIGMA) as usize],
+            _ if r < vr::ENERGY => joint_deflection(&self.y).1[(r - vr::SIGMA_DOT) as usize],
             vr::ENERGY => self.robot()?.energy(&self.y),
             _ if (vr::INPUT..vr::PARAM).contains(&r) => self.inputs[(r - vr::INPUT) as usize],
             _ if (vr::PARAM..vr::RTOL).contains(&r) => self.params[(r - vr::PARAM) as usize],

@@ -5,7 +5,6 @@ use fmi_sys::fmi2;
 use model_description::{BaseType, Kind, Variable};
 
 use super::{Fault, Instance, Outcome};
-use crate::access::check_settable;
 use crate::model::{Model, ModelResult};
 
 /// A base type as exchanged through the C API.
@@ -127,8 +126,7 @@ impl<M: Model> Instance<M> {
     pub fn set_values<T: ValueType<M>>(&mut self, vrs: &[u32], values: &[T::C]) -> Outcome {
         let (interface, state) = (self.interface(), self.layer.state);
         for (&vr, &value) in vrs.iter().zip(values) {
-            let var = self.vars.get(T::BASE, vr)?;
-            check_settable(var, interface, state)?;
+            let var = self.vars.get_settable(T::BASE, vr, interface, state)?;
             T::check_set(var, value)?;
         }
         for (&vr, &value) in vrs.iter().zip(values) {
