@@ -258,6 +258,7 @@ impl Robot {
     /// length (l0 + q_b > 0) and every modal amplitude is below its link's length (far
     /// beyond that the small-deflection Euler–Bernoulli model is meaningless). A closed
     /// loop that diverges hits this first; the FMU reports it naming the variable.
+    #[inline]
     pub fn check_domain(&self, y: &State) -> Result<(), DomainError> {
         use crate::state::COORDINATES;
         let names = |i: usize| {

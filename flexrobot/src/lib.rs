@@ -19,6 +19,7 @@ pub mod integrate;
 pub mod kinematics;
 pub mod params;
 pub mod state;
+pub mod trig;
 
 pub use dynamics::{DynamicsError, Inputs, Robot};
 pub use params::{ParamError, Params};

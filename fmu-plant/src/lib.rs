@@ -233,11 +233,14 @@ impl Model for Plant {
 
     fn do_step(&mut self, t: f64, h: f64) -> ModelResult {
         let u = self.inputs();
-        let running = self
+        let Running {
+            robot,
+            stepper,
+            last_stage,
+        } = self
             .running
             .as_mut()
             .ok_or_else(|| ModelError::error("the model is not initialised"))?;
-        let robot = running.robot;
         // The integrator never evaluates f at a non-finite trial state (it rejects the
         // trial step and retries smaller). A finite state outside the model's domain ends
         // the step where it happens, naming the variable.
@@ -249,11 +252,10 @@ impl Model for Plant {
                 .derivative(y, &u)
                 .map_err(|e| format!("at t = {tau} s: {e}"))
         };
-        let dy0 = running
-            .last_stage
+        let dy0 = last_stage
             .as_ref()
             .and_then(|s| s.derivative_at(&self.y, &self.inputs));
-        let (y1, dy1) = match running.stepper.advance_fsal(rhs, t, &self.y, dy0, t + h) {
+        let (y1, dy1) = match stepper.advance_fsal(rhs, t, &self.y, dy0, t + h) {
             Ok(a) => (a.y, a.dy),
             Err(IntegrateError::NonFinite { t, index }) => {
                 return Err(ModelError::discard(format!(
@@ -271,7 +273,7 @@ impl Model for Plant {
         robot
             .check_domain(&y1)
             .map_err(|e| ModelError::discard(format!("at t = {} s: {e}", t + h)))?;
-        running.last_stage = dy1.map(|dy| LastStage {
+        *last_stage = dy1.map(|dy| LastStage {
             y: y1,
             inputs: self.inputs,
             dy,

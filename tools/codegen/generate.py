@@ -239,6 +239,7 @@ def render_lagrangian(d, h):
         "#![allow(clippy::all)]",
         "",
         "use crate::dynamics::{Mat8, Vec8};",
+        "use crate::trig::sin_cos;",
         "use nalgebra::Matrix4;",
         "",
         "/// Number of parameter-only coefficients of [`mass_and_bias`].",
@@ -272,8 +273,8 @@ def render_lagrangian(d, h):
         "    let w0 = xd[1];",
         "    let w1 = w0 + xd[2];",
         "    let w2 = w1 + xd[3];",
-        "    let (s1, c1) = q1.sin_cos();",
-        "    let (s2, c2) = q2.sin_cos();",
+        "    let (s1, c1) = sin_cos(q1);",
+        "    let (s2, c2) = sin_cos(q2);",
         "    let c12 = c1 * c2 - s1 * s2;",
         "    let s12 = s1 * c2 + c1 * s2;",
     ]
