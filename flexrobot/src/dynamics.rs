@@ -176,6 +176,22 @@ impl Robot {
     /// (Cholesky of D over its sparsity, [`mass_solve`]) and q̈_m.
     #[inline]
     pub fn derivative(&self, y: &State, u: &Inputs) -> Result<State, DynamicsError> {
+        self.derivative_with(y, u, Self::mass_and_bias)
+    }
+
+    /// [`Self::derivative`] with D and h by [`Self::mass_and_bias_by_particles`]: the
+    /// reference for the generated code's tests and benchmarks.
+    pub fn derivative_by_particles(&self, y: &State, u: &Inputs) -> Result<State, DynamicsError> {
+        self.derivative_with(y, u, Self::mass_and_bias_by_particles)
+    }
+
+    #[inline]
+    fn derivative_with(
+        &self,
+        y: &State,
+        u: &Inputs,
+        mass_and_bias: impl Fn(&Self, &Vec8, &Vec8) -> (Mat8, Vec8),
+    ) -> Result<State, DynamicsError> {
         if first_non_finite(y).is_some() {
             return Err(DynamicsError::NonFinite { what: "the state" });
         }
@@ -183,7 +199,7 @@ impl Robot {
             return Err(DynamicsError::NonFinite { what: "an input" });
         }
         let (x, xd) = split(y);
-        let (d, h) = self.mass_and_bias(&x, &xd);
+        let (d, h) = mass_and_bias(self, &x, &xd);
         let xdd = mass_solve::solve(&d, &(self.forces(y, u) - h))
             .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
         let (sigma, _) = joint_deflection(y);

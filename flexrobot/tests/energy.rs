@@ -48,6 +48,40 @@ fn energy_is_conserved_in_free_motion() {
 }
 
 #[test]
+fn generated_dynamics_drift_no_more_than_the_reference_sums() {
+    // 10 s of free motion in 1 ms calls at the FMU's default tolerances (rtol 1e-8,
+    // atol 1e-10): D and h by the generated code vs by the generalised-particle sums.
+    let robot = Robot::new(Params::default()).unwrap();
+    let drift = |f: fn(&Robot, &State, &Inputs) -> Result<State, flexrobot::DynamicsError>| {
+        let mut integ: Integrator<N_STATES> = Integrator::default();
+        let mut y = deflected_start();
+        let e0 = robot.energy(&y);
+        let mut worst = 0.0f64;
+        for i in 0..10_000 {
+            let (t0, t1) = (i as f64 * 1e-3, (i + 1) as f64 * 1e-3);
+            y = integ
+                .advance(|_, y| f(&robot, y, &Inputs::default()), t0, &y, t1)
+                .unwrap()
+                .0;
+            worst = worst.max((robot.energy(&y) - e0).abs() / e0);
+        }
+        worst
+    };
+    let (generated, reference) = (
+        drift(Robot::derivative),
+        drift(Robot::derivative_by_particles),
+    );
+    println!(
+        "worst relative energy drift over 10 s at rtol 1e-8: generated {generated:.3e}, \
+         generalised-particle sums {reference:.3e}"
+    );
+    assert!(
+        generated <= 1.05 * reference,
+        "{generated:e} vs {reference:e}"
+    );
+}
+
+#[test]
 fn energy_change_equals_work_of_constant_inputs() {
     // Augmented state [y, W]: Ẇ = input power, so ΔE = W to integration accuracy.
     let robot = Robot::new(Params::default()).unwrap();
