@@ -1,4 +1,5 @@
-//! One dynamics evaluation (D, h, Cholesky solve): `cargo bench -p flexrobot`.
+//! One dynamics evaluation (D, h, Cholesky solve), by the generated code and by the
+//! generalised-particle sums it replaced: `cargo bench -p flexrobot`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use flexrobot::integrate::{Integrator, Method, Tolerances};
@@ -19,9 +20,15 @@ fn bench(c: &mut Criterion) {
     c.bench_function("derivative (D, h, Cholesky solve)", |b| {
         b.iter(|| robot.derivative(black_box(&y), black_box(&u)))
     });
+    c.bench_function("derivative_by_particles (reference D, h)", |b| {
+        b.iter(|| robot.derivative_by_particles(black_box(&y), black_box(&u)))
+    });
+    let (x, xd) = flexrobot::dynamics::split(&y);
     c.bench_function("mass_and_bias", |b| {
-        let (x, xd) = flexrobot::dynamics::split(&y);
         b.iter(|| robot.mass_and_bias(black_box(&x), black_box(&xd)))
+    });
+    c.bench_function("mass_and_bias_by_particles (reference)", |b| {
+        b.iter(|| robot.mass_and_bias_by_particles(black_box(&x), black_box(&xd)))
     });
     c.bench_function("DormandPrince45 advance 10 ms (rtol 1e-8)", |b| {
         let mut integ: Integrator<N_STATES> =
