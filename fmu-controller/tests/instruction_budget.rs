@@ -8,7 +8,9 @@
 //! Each scenario runs this test binary itself under callgrind twice, for N and 3N steps
 //! (the `#[ignore]`d `callgrind_child` entry, told what to run by an environment
 //! variable); the per-step cost is the difference divided by 2N, so loading, instantiation
-//! and initialisation cancel. Figures in docs/PERFORMANCE.md.
+//! and initialisation cancel. Figures in docs/PERFORMANCE.md. The counts repeat to a few
+//! instructions from run to run; another rustc, LLVM or C library can move them by a few
+//! per cent (the closed loop is 1.6 % under its budget), which is then a reason to look.
 
 #[path = "native_master/mod.rs"]
 mod native_master;
