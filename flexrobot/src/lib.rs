@@ -4,8 +4,9 @@
 //! (doi:10.3390/app112411685).
 //!
 //! Pure Rust, no FMI: parameters ([`params`]), coordinates ([`state`]), kinematics and
-//! dynamics ([`kinematics`], [`dynamics`]), ODE steppers ([`integrate`]), the
-//! slow/fast decomposition ([`decomposition`]) and the control laws ([`control`]).
+//! dynamics ([`kinematics`], [`dynamics`], evaluated by the code in [`generated`] with
+//! [`trig`] and [`finite`]), ODE steppers ([`integrate`]), the slow/fast decomposition
+//! ([`decomposition`]) and the control laws ([`control`]).
 //! Fixed-size nalgebra types throughout: no heap allocation per evaluation or step.
 
 pub mod care;

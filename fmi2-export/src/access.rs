@@ -236,31 +236,19 @@ mod tests {
             assert_eq!(index.find(base, vr), None, "{base:?} {vr}");
         }
         assert_eq!(index.find(BaseType::Real, DENSE_LIMIT + 6), None);
-        let (cs, me) = (Interface::CoSimulation, Interface::ModelExchange);
-        for state in State::ALL {
-            for (i, v) in table.iter().enumerate() {
-                let settable = index
-                    .get_settable(v.kind.base_type(), v.vr, cs, state)
-                    .is_ok();
-                assert_eq!(
-                    settable,
-                    check_settable(v, cs, state).is_ok(),
-                    "{i} {state:?}"
-                );
-                let settable = index
-                    .get_settable(v.kind.base_type(), v.vr, me, state)
-                    .is_ok();
-                assert_eq!(
-                    settable,
-                    check_settable(v, me, state).is_ok(),
-                    "{i} {state:?}"
-                );
+        for interface in [CS, ME] {
+            for state in State::ALL {
+                for (i, v) in table.iter().enumerate() {
+                    let found = index.get_settable(v.kind.base_type(), v.vr, interface, state);
+                    let expected = check_settable(v, interface, state).is_ok();
+                    assert_eq!(found.is_ok(), expected, "{i} {interface:?} {state:?}");
+                }
             }
         }
-        let refused = index.get_settable(BaseType::Boolean, 3, cs, StepComplete);
+        let refused = index.get_settable(BaseType::Boolean, 3, CS, StepComplete);
         assert_eq!(
             refused,
-            Err(check_settable(&table[2], cs, StepComplete).unwrap_err())
+            Err(check_settable(&table[2], CS, StepComplete).unwrap_err())
         );
         let err = index.get(BaseType::Integer, 3).unwrap_err();
         assert!(

@@ -9,13 +9,15 @@
 //! per thread, so the test harness's own threads do not interfere.
 
 use fmi2_export::Model;
+#[path = "native_master/mod.rs"]
+mod native_master;
+
 use fmi2_export::abi;
 use fmi2_export::fmi_sys::fmi2::{
     self as f, fmi2CallbackFunctions, fmi2Component, fmi2Status_fmi2OK as OK,
 };
 use fmu_controller::IfsmController;
 use fmu_plant::Plant;
-use model_description::Causality;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::ffi::CString;
@@ -131,32 +133,14 @@ impl<M: Model> Drop for Instance<M> {
     }
 }
 
-/// (from, to) value references: every output of `A` that is an input of `B` by name.
-fn wires<A: Model, B: Model>() -> (Vec<u32>, Vec<u32>) {
-    A::info()
-        .variables
-        .iter()
-        .filter(|v| v.causality == Causality::Output)
-        .filter_map(|o| {
-            B::info()
-                .variables
-                .iter()
-                .find(|i| i.causality == Causality::Input && i.name == o.name)
-                .map(|i| (o.vr, i.vr))
-        })
-        .unzip()
-}
-
 #[test]
 fn do_step_allocates_nothing_in_the_closed_loop_and_in_free_vibration() {
     const H: f64 = 1e-3;
     // The paper's IFSM loop: 100 steps to settle, then 2000 counted.
     let plant = Instance::<Plant>::new(&[]);
     let ctl = Instance::<IfsmController>::new(&[]);
-    let (p2c, c2p) = (
-        wires::<Plant, IfsmController>(),
-        wires::<IfsmController, Plant>(),
-    );
+    let (pi, ci) = (Plant::info(), IfsmController::info());
+    let (p2c, c2p) = (native_master::wires(pi, ci), native_master::wires(ci, pi));
     let (mut y, mut u) = (vec![0.0; p2c.0.len()], vec![0.0; c2p.0.len()]);
     let (mut in_steps, mut in_exchange) = (0, 0);
     for i in 0..2100 {

@@ -2,7 +2,8 @@
 //! objects (`target/<profile>/libfmu_*.so`), wired by equal names: the plant's outputs
 //! feed the controller's inputs and the controller's command feeds the plant, 1 ms zero-
 //! order hold, Jacobi order as in `tests/cosim.py`. Shared by `benches/closed_loop.rs`
-//! and the tests `instruction_budget.rs` and `accuracy.rs` (each includes it by path).
+//! and the tests `instruction_budget.rs`, `accuracy.rs` and `allocations.rs` (each includes it
+//! by path).
 
 #![allow(dead_code)] // each includer uses its part
 
@@ -33,7 +34,7 @@ pub fn libraries() -> (Library, Library) {
 }
 
 /// (from, to) value-reference pairs: every output of `a` that is an input of `b` by name.
-fn wires(a: &ModelInfo, b: &ModelInfo) -> (Vec<u32>, Vec<u32>) {
+pub fn wires(a: &ModelInfo, b: &ModelInfo) -> (Vec<u32>, Vec<u32>) {
     a.variables
         .iter()
         .filter(|v| v.causality == Causality::Output)
