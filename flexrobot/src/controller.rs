@@ -318,11 +318,16 @@ impl Controller {
     /// ż of the hybrid-trajectory generator, ë_h = F − K1 ė_h − K2 e_h (Eq. (36), with the
     /// printed "K2 ė_h" read as K2 e_h).
     pub fn hybrid_derivative(&self, y: &State, desired: &Desired, z: &Hybrid) -> Hybrid {
+        self.hybrid_derivative_with(&self.virtual_force(y, desired), z)
+    }
+
+    /// [`Self::hybrid_derivative`] for the virtual force F already computed.
+    fn hybrid_derivative_with(&self, force: &Vector3<f64>, z: &Hybrid) -> Hybrid {
         let (eh, ehd) = (
             z.fixed_rows::<3>(0).into_owned(),
             z.fixed_rows::<3>(3).into_owned(),
         );
-        let ehdd = self.virtual_force(y, desired) - self.k1 * ehd - self.k2 * eh;
+        let ehdd = force - self.k1 * ehd - self.k2 * eh;
         let mut dz = Hybrid::zeros();
         dz.fixed_rows_mut::<3>(0).copy_from(&ehd);
         dz.fixed_rows_mut::<3>(3).copy_from(&ehdd);
@@ -338,7 +343,7 @@ impl Controller {
         let slow = slow_subsystem(&self.nominal, &self.kc, &x, &xd)?;
         let force = self.virtual_force(y, desired);
         let (q_ref, qd_ref, qdd_ref) = if self.mode.suppresses_vibration() {
-            let dz = self.hybrid_derivative(y, desired, z);
+            let dz = self.hybrid_derivative_with(&force, z);
             let eh = z.fixed_rows::<3>(0).into_owned();
             let ehd = z.fixed_rows::<3>(3).into_owned();
             (
@@ -351,14 +356,8 @@ impl Controller {
         };
         let (er, erd) = (q - q_ref, qdot - qd_ref);
         let (v, s) = match self.mode {
-            Mode::Ifsm | Mode::IfsmNv => {
-                let g = &self.gains.fixed_time;
-                (g.error_acceleration(&er, &erd), g.sliding(&er, &erd))
-            }
-            Mode::Ism | Mode::IsmNv => {
-                let g = &self.gains.sliding;
-                (g.error_acceleration(&er, &erd), g.sliding(&er, &erd))
-            }
+            Mode::Ifsm | Mode::IfsmNv => self.gains.fixed_time.law(&er, &erd),
+            Mode::Ism | Mode::IsmNv => self.gains.sliding.law(&er, &erd),
         };
         let tau_oj = slow.m * (qdd_ref + v) + slow.n;
         let tau_ns = Vector2::new(tau_oj[1], tau_oj[2]);

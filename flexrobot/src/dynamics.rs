@@ -16,7 +16,14 @@
 //! ```
 //!
 //! (Lagrange's equations of T = ½∫ρ|ṙ|² give ∫ρ Jᵀ(J ẍ + J̇ ẋ)); see `docs/MODEL.md`.
+//! [`Robot::mass_and_bias_by_particles`] evaluates these sums as written;
+//! [`Robot::mass_and_bias`] evaluates the same D and h as straight-line code generated from
+//! the Lagrangian ([`crate::generated::lagrangian`]), about five times cheaper, and is what
+//! the model uses.
 
+use crate::finite::first_non_finite;
+use crate::generated::lagrangian::{self, N_COEFFICIENTS};
+use crate::generated::mass_solve;
 use crate::kinematics::{LinkIntegrals, N_SHAPES, link_vectors};
 use crate::params::{ParamError, Params};
 use crate::state::{DELTA, N_DOF, N_X, Q0, Q1, QB, QM, State, joint_deflection};
@@ -71,6 +78,8 @@ pub struct Robot {
     links: [LinkIntegrals; 2],
     /// diag(k_δ11, k_δ12, k_δ21, k_δ22), Eq. (7).
     k_delta: [f64; 4],
+    /// The parameter-only coefficients of the generated D and h.
+    coefficients: [f64; N_COEFFICIENTS],
 }
 
 impl Robot {
@@ -79,10 +88,18 @@ impl Robot {
         params.validate()?;
         let links = [0, 1].map(|k| LinkIntegrals::new(params.rho[k], params.l[k]));
         let k_delta = [(0, 1), (0, 2), (1, 1), (1, 2)].map(|(k, j)| params.modal_stiffness(k, j));
+        let coefficients = lagrangian::coefficients(
+            params.l0,
+            params.l[0],
+            params.j0,
+            params.total_mass(),
+            [&links[0].mass, &links[1].mass],
+        );
         Ok(Self {
             params,
             links,
             k_delta,
+            coefficients,
         })
     }
 
@@ -96,8 +113,16 @@ impl Robot {
         self.k_delta
     }
 
-    /// Mass matrix D(x) and Coriolis/centrifugal vector h(x, ẋ) of Eq. (9).
+    /// Mass matrix D(x) and Coriolis/centrifugal vector h(x, ẋ) of Eq. (9), by the
+    /// generated code.
+    #[inline]
     pub fn mass_and_bias(&self, x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {
+        lagrangian::mass_and_bias(&self.coefficients, x, xd)
+    }
+
+    /// The same D and h by the generalised-particle sums of the module docs, term by term:
+    /// the reference the generated code is tested against.
+    pub fn mass_and_bias_by_particles(&self, x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {
         let p = &self.params;
         let mut d = Mat8::zeros();
         let mut h = Vec8::zeros();
@@ -148,20 +173,35 @@ impl Robot {
     }
 
     /// ẏ for the state y = [x, q_m, ẋ, q̇_m] and inputs u: Eq. (9)–(11) solved for ẍ
-    /// (Cholesky of D) and q̈_m.
+    /// (Cholesky of D over its sparsity, [`mass_solve`]) and q̈_m.
+    #[inline]
     pub fn derivative(&self, y: &State, u: &Inputs) -> Result<State, DynamicsError> {
-        if y.iter().any(|v| !v.is_finite()) {
+        self.derivative_with(y, u, Self::mass_and_bias)
+    }
+
+    /// [`Self::derivative`] with D and h by [`Self::mass_and_bias_by_particles`]: the
+    /// reference for the generated code's tests and benchmarks.
+    pub fn derivative_by_particles(&self, y: &State, u: &Inputs) -> Result<State, DynamicsError> {
+        self.derivative_with(y, u, Self::mass_and_bias_by_particles)
+    }
+
+    #[inline]
+    fn derivative_with(
+        &self,
+        y: &State,
+        u: &Inputs,
+        mass_and_bias: impl Fn(&Self, &Vec8, &Vec8) -> (Mat8, Vec8),
+    ) -> Result<State, DynamicsError> {
+        if first_non_finite(y).is_some() {
             return Err(DynamicsError::NonFinite { what: "the state" });
         }
         if !(u.tau0.is_finite() && u.tau_m.iter().chain(&u.d).all(|v| v.is_finite())) {
             return Err(DynamicsError::NonFinite { what: "an input" });
         }
         let (x, xd) = split(y);
-        let (d, h) = self.mass_and_bias(&x, &xd);
-        let chol = d
-            .cholesky()
+        let (d, h) = mass_and_bias(self, &x, &xd);
+        let xdd = mass_solve::solve(&d, &(self.forces(y, u) - h))
             .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
-        let xdd = chol.solve(&(self.forces(y, u) - h));
         let (sigma, _) = joint_deflection(y);
         let mut dy = State::zeros();
         dy.fixed_rows_mut::<N_DOF>(0)
@@ -234,6 +274,7 @@ impl Robot {
     /// length (l0 + q_b > 0) and every modal amplitude is below its link's length (far
     /// beyond that the small-deflection Euler–Bernoulli model is meaningless). A closed
     /// loop that diverges hits this first; the FMU reports it naming the variable.
+    #[inline]
     pub fn check_domain(&self, y: &State) -> Result<(), DomainError> {
         use crate::state::COORDINATES;
         let names = |i: usize| {
@@ -243,7 +284,7 @@ impl Robot {
                 COORDINATES[i - N_DOF].rate
             }
         };
-        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+        if let Some(i) = first_non_finite(y) {
             return Err(DomainError {
                 name: names(i),
                 value: y[i],

@@ -4,10 +4,11 @@
 //! (doi:10.3390/app112411685).
 //!
 //! Pure Rust, no FMI: parameters ([`params`]), coordinates ([`state`]), kinematics and
-//! dynamics ([`kinematics`], [`dynamics`]), ODE steppers ([`integrate`]), the
-//! slow/fast decomposition ([`decomposition`]), the desired trajectory
-//! ([`trajectory`]), the sliding-mode laws ([`sliding_mode`]), the Riccati solver
-//! ([`care`]) and the integrated controller built from them ([`controller`]).
+//! dynamics ([`kinematics`], [`dynamics`], evaluated by the code in [`generated`] with
+//! [`trig`] and [`finite`]), ODE steppers ([`integrate`]), the slow/fast decomposition
+//! ([`decomposition`]), the desired trajectory ([`trajectory`]), the sliding-mode laws
+//! ([`sliding_mode`]), the Riccati solver ([`care`]) and the integrated controller built
+//! from them ([`controller`]).
 //! Fixed-size nalgebra types throughout: no heap allocation per evaluation or step.
 
 pub mod care;
@@ -15,12 +16,15 @@ pub mod choice;
 pub mod controller;
 pub mod decomposition;
 pub mod dynamics;
+pub mod finite;
+pub mod generated;
 pub mod integrate;
 pub mod kinematics;
 pub mod params;
 pub mod sliding_mode;
 pub mod state;
 pub mod trajectory;
+pub mod trig;
 
 pub use dynamics::{DynamicsError, Inputs, Robot};
 pub use params::{ParamError, Params};

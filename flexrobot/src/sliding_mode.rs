@@ -200,13 +200,14 @@ impl FixedTimeGains {
         })
     }
 
-    /// The error acceleration the law commands, ë = v (Eq. (28) without the model terms):
+    /// The law at (e, ė): the error acceleration it commands, ë = v (Eq. (28) without the
+    /// model terms), and the sliding variable s it acts on (Eq. (25)):
     ///
     /// v = −γ1 a1 |e|^(a1−1) ė − β1 a2 max(|e|, e_floor)^(a2−1) ė
     ///     − γ2 2^(−a3) sig(s)^(2a3−1) − β2 2^(−a4) sig(s)^(2a4−1),
     ///
     /// the reaching law that makes V = s²/2 obey V̇ = −γ2 V^a3 − β2 V^a4 (Eq. (26), (31)).
-    pub fn error_acceleration(&self, e: &Vector3<f64>, ed: &Vector3<f64>) -> Vector3<f64> {
+    pub fn law(&self, e: &Vector3<f64>, ed: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
         let (a1, a2, a3, a4) = (
             self.a1.value(),
             self.a2.value(),
@@ -214,13 +215,14 @@ impl FixedTimeGains {
             self.a4.value(),
         );
         let s = self.sliding(e, ed);
-        Vector3::from_fn(|i, _| {
+        let (fast, slow) = (self.gamma2 * 2f64.powf(-a3), self.beta2 * 2f64.powf(-a4));
+        let v = Vector3::from_fn(|i, _| {
             let surface = self.gamma1 * a1 * e[i].abs().powf(a1 - 1.0) * ed[i]
                 + self.beta1 * a2 * e[i].abs().max(self.e_floor).powf(a2 - 1.0) * ed[i];
-            let reaching = self.gamma2 * 2f64.powf(-a3) * sig(s[i], 2.0 * a3 - 1.0)
-                + self.beta2 * 2f64.powf(-a4) * sig(s[i], 2.0 * a4 - 1.0);
+            let reaching = fast * sig(s[i], 2.0 * a3 - 1.0) + slow * sig(s[i], 2.0 * a4 - 1.0);
             -surface - reaching
-        })
+        });
+        (v, s)
     }
 }
 
@@ -254,8 +256,8 @@ impl SlidingGains {
         ed + e * self.lambda
     }
 
-    /// ë = v = −λ ė − ε sat(s/φ) (sgn s when φ = 0).
-    pub fn error_acceleration(&self, e: &Vector3<f64>, ed: &Vector3<f64>) -> Vector3<f64> {
+    /// The law at (e, ė): ë = v = −λ ė − ε sat(s/φ) (sgn s when φ = 0) and s.
+    pub fn law(&self, e: &Vector3<f64>, ed: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
         let s = self.sliding(e, ed);
         let sw = |s: f64| {
             if self.boundary_layer > 0.0 {
@@ -264,7 +266,8 @@ impl SlidingGains {
                 s.signum() * (s != 0.0) as u8 as f64
             }
         };
-        Vector3::from_fn(|i, _| -self.lambda * ed[i] - self.epsilon * sw(s[i]))
+        let v = Vector3::from_fn(|i, _| -self.lambda * ed[i] - self.epsilon * sw(s[i]));
+        (v, s)
     }
 }
 
@@ -289,7 +292,7 @@ mod tests {
             ..FixedTimeGains::default()
         };
         let (e, ed) = (Vector3::new(0.3, -0.2, 0.05), Vector3::new(-0.1, 0.4, 0.2));
-        let v = g.error_acceleration(&e, &ed);
+        let (v, _) = g.law(&e, &ed);
         let h = 1e-6;
         let s1 = g.sliding(&(e + ed * h), &(ed + v * h));
         let s0 = g.sliding(&(e - ed * h), &(ed - v * h));

@@ -23,6 +23,56 @@ fn var(causality: Causality, variability: Variability, initial: Option<Initial>)
     }
 }
 
+#[test]
+fn value_references_are_found_below_and_above_the_dense_limit() {
+    let table: &'static [Variable] = Box::leak(Box::new([
+        Variable {
+            vr: 3,
+            ..var(Input, Variability::Continuous, None)
+        },
+        Variable {
+            vr: DENSE_LIMIT + 7,
+            ..var(Output, Variability::Continuous, None)
+        },
+        Variable {
+            vr: 3,
+            kind: Kind::Boolean { start: Some(false) },
+            ..var(Parameter, Variability::Fixed, Some(Initial::Exact))
+        },
+    ]));
+    let index = VariableIndex::of(table);
+    assert_eq!(index.find(BaseType::Real, 3), Some(&table[0]));
+    assert_eq!(index.find(BaseType::Real, DENSE_LIMIT + 7), Some(&table[1]));
+    assert_eq!(index.find(BaseType::Boolean, 3), Some(&table[2]));
+    for (base, vr) in [
+        (BaseType::Real, 2),
+        (BaseType::Real, 4),
+        (BaseType::Integer, 3),
+    ] {
+        assert_eq!(index.find(base, vr), None, "{base:?} {vr}");
+    }
+    assert_eq!(index.find(BaseType::Real, DENSE_LIMIT + 6), None);
+    for interface in [CS, ME] {
+        for state in State::ALL {
+            for (i, v) in table.iter().enumerate() {
+                let found = index.get_settable(v.kind.base_type(), v.vr, interface, state);
+                let expected = check_settable(v, interface, state).is_ok();
+                assert_eq!(found.is_ok(), expected, "{i} {interface:?} {state:?}");
+            }
+        }
+    }
+    let refused = index.get_settable(BaseType::Boolean, 3, CS, StepComplete);
+    assert_eq!(
+        refused,
+        Err(check_settable(&table[2], CS, StepComplete).unwrap_err())
+    );
+    let err = index.get(BaseType::Integer, 3).unwrap_err();
+    assert!(
+        err.contains("unknown Integer value reference 3") && err.contains("is Real"),
+        "{err}"
+    );
+}
+
 #[track_caller]
 fn settable(v: &Variable, interface: Interface, state: State) -> bool {
     check_settable(v, interface, state).is_ok()
@@ -73,7 +123,9 @@ fn outputs_locals_calculated() {
         settable(&state_output, CS, Instantiated)
             && settable(&state_output, CS, InitializationMode)
     );
-    assert!(!settable(&state_output, CS, StepComplete) && !settable(&state_output, ME, EventMode));
+    assert!(
+        !settable(&state_output, CS, StepComplete) && !settable(&state_output, ME, EventMode)
+    );
     let approx = var(Output, Variability::Continuous, Some(Initial::Approx));
     assert!(settable(&approx, CS, Instantiated) && !settable(&approx, CS, InitializationMode));
     for v in [
