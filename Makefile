@@ -4,7 +4,8 @@ PYTHON ?= python3
 PY      = $(VENV)/bin/python
 CARGO  ?= cargo
 
-.PHONY: demo test setup tools fmus rust-test pytest bench figures sweep clean memcheck fuzz fuzz-ci fuzz-build
+.PHONY: demo test setup tools fmus rust-test pytest bench figures sweep clean memcheck fuzz fuzz-ci fuzz-build \
+        dist dist-tools test-dist
 
 ## tools: importers the tests run that are not Python packages: the Rust fmi-sim
 ## (tests/test_fmi_sim.py), installed into .tools/ (a few minutes' build, once)
@@ -22,9 +23,46 @@ $(VENV)/.installed: tests/requirements.txt
 	$(VENV)/bin/pip install --quiet -r tests/requirements.txt
 	touch $@
 
-## fmus: build the shared objects and write dist/*.fmu
+## fmus: build the shared objects for this machine and write dist/*.fmu (quick; make demo
+## and make test use it)
 fmus:
 	$(CARGO) run --release --quiet -p packaging
+
+## dist-tools: what `make dist` needs besides Debian's packages (README): the rustup
+## targets, and zig (PyPI's ziglang) with cargo-zigbuild (crates.io) in .tools/
+ZIG_VERSION      = 0.16.0
+ZIGBUILD_VERSION = 0.25.0
+ZIG              = .tools/ziglang/ziglang/zig
+ZIGBUILD         = .tools/bin/cargo-zigbuild
+RUST_TARGETS     = x86_64-pc-windows-gnu aarch64-apple-darwin x86_64-apple-darwin
+dist-tools: $(ZIG) $(ZIGBUILD)
+	rustup target add $(RUST_TARGETS)
+$(ZIG):
+	$(PYTHON) -m pip install --quiet --target .tools/ziglang ziglang==$(ZIG_VERSION)
+$(ZIGBUILD):
+	$(CARGO) install cargo-zigbuild --locked --version $(ZIGBUILD_VERSION) --root .tools
+
+## The environment of the cross builds: cargo-zigbuild and its zig; bindgen (fmi-sys)
+## for Windows finds mingw's headers but not libclang's own (mm_malloc.h).
+CLANG_INCLUDE ?= $(lastword $(sort $(wildcard /usr/lib/llvm-*/lib/clang/*/include)))
+CROSS_ENV = PATH="$(abspath .tools/bin):$$PATH" CARGO_ZIGBUILD_ZIG_PATH="$(abspath $(ZIG))" \
+            BINDGEN_EXTRA_CLANG_ARGS_x86_64_pc_windows_gnu="-I$(CLANG_INCLUDE)"
+
+## dist: the release: dist/*.fmu and the .ssp with binaries for linux64 (glibc 2.17),
+## win64 and darwin64 (universal), the platforms of packaging/src/platform.rs
+dist: dist-tools
+	$(CROSS_ENV) $(CARGO) run --release --quiet -p packaging -- --dist
+
+## test-dist: the cross tests of the FMUs in dist/ (tests/test_portable.py): win64 under
+## wine, linux64 under Debian 11's own loader (a debootstrap into .tools/), darwin64
+## checked; then FMPy's validation and fmutool -check on them
+OLD_USERLAND = .tools/bullseye
+$(OLD_USERLAND):
+	debootstrap --variant=minbase bullseye $@.tmp
+	mv $@.tmp $@
+test-dist: dist setup $(OLD_USERLAND)
+	$(CARGO) build --release --quiet --lib -p fmu-plant -p fmu-controller
+	$(CROSS_ENV) OLD_USERLAND=$(abspath $(OLD_USERLAND)) $(PY) -m pytest tests/test_portable.py -q
 
 ## demo: set up, build the FMUs, run the open-loop scenario and the paper's Sec. 5
 ## (IFSM, IFSM-NV, ISM, ISM-NV, disturbance), write out/ (figures 3-13, claims.md)
@@ -44,7 +82,7 @@ rust-test:
 
 ## pytest: FMPy (and the other importers') tests on the FMUs in dist/
 pytest: setup fmus tools
-	FMI_SIM=$(abspath $(FMI_SIM)) $(PY) -m pytest tests -q
+	FMI_SIM=$(abspath $(FMI_SIM)) $(PY) -m pytest tests -q --ignore=tests/test_portable.py
 
 ## test: every test
 test: rust-test pytest

@@ -3,7 +3,7 @@
 //! makes their shared object export only the `fmi2*` functions; applies it to this
 //! crate's own linked targets (the example FMU; for the test executables it changes
 //! nothing, they export no symbols anyway). `rustc-link-arg-examples` would not do:
-//! cargo applies it to executable examples only.
+//! cargo applies it to executable examples only. For PE and Mach-O, see `link_arg`.
 
 use std::env;
 use std::path::Path;
@@ -27,15 +27,22 @@ fn link_arg(script: &Path) -> String {
         |format| format == "elf",
     );
     if !elf {
-        println!(
-            "cargo::warning=fmi2-export: no symbol-export restriction for {target}; the FMU may export extra symbols"
-        );
+        // PE and Mach-O have no such argument: `make dist` links them through packaging,
+        // which filters rustc's own export list (packaging/src/linker.rs) and names the
+        // real linker in this variable.
+        println!("cargo::rerun-if-env-changed=FMI2_PACKAGING_REAL_LINKER");
+        if env::var_os("FMI2_PACKAGING_REAL_LINKER").is_none() {
+            println!(
+                "cargo::warning=fmi2-export: for {target}, only packaging (`make dist`) keeps the exports to the fmi2* functions; this library also exports callback_log"
+            );
+        }
         return String::new();
     }
-    // rust-lld (rustc's default linker on x86_64-unknown-linux-gnu) merges our version
-    // script with rustc's; GNU ld refuses a second script ("anonymous version tag cannot
-    // be combined"). With another linker, fall back to hiding the symbols of static
-    // libraries and rlibs, which works except under LTO.
+    // LLVM's lld merges our version script with rustc's: rust-lld (rustc's default linker
+    // on x86_64-unknown-linux-gnu) and zig's (cargo-zigbuild, `make dist`). GNU ld refuses
+    // a second script ("anonymous version tag cannot be combined"). With another linker,
+    // fall back to hiding the symbols of static libraries and rlibs, which works except
+    // under LTO.
     let flags = env::var("CARGO_ENCODED_RUSTFLAGS").unwrap_or_default();
     let other_linker = flags.split('\x1f').any(|f| {
         (f.contains("fuse-ld=") && !f.contains("fuse-ld=lld"))

@@ -88,3 +88,34 @@ Licence: {license}.</p>
         license = esc(info.license),
     )
 }
+
+/// One binary of an FMU, for [`platforms_html`].
+pub struct Binary<'a> {
+    /// The folder under `binaries/`.
+    pub folder: &'a str,
+    /// What it runs on.
+    pub machine: &'a str,
+    /// The oldest system it runs on.
+    pub minimum_os: &'a str,
+    /// How the project tests it.
+    pub tested: &'a str,
+}
+
+/// The section listing the FMU's binaries and the systems they need.
+pub fn platforms_html(binaries: &[&Binary]) -> String {
+    let rows: String = binaries
+        .iter()
+        .map(|b| {
+            format!(
+                "<tr><td><code>binaries/{}</code></td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                esc(b.folder),
+                esc(b.machine),
+                esc(b.minimum_os),
+                esc(b.tested)
+            )
+        })
+        .collect();
+    format!(
+        "<h2>Platforms</h2>\n<table>\n<tr><th>folder</th><th>for</th><th>minimum OS</th><th>tested</th></tr>\n{rows}</table>"
+    )
+}

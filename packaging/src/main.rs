@@ -1,16 +1,23 @@
-//! `cargo run --release -p packaging`: builds each FMU crate's shared object and writes
-//! `dist/<modelIdentifier>.fmu` = `modelDescription.xml` (generated from the crate's
-//! variable table) + `binaries/linux64/<modelIdentifier>.so` + `documentation/index.html`,
-//! then the closed loop of the two as an SSP 1.0 archive, `dist/FlexibleSpaceRobot_IFSM.ssp`
-//! (see [`ssp`]).
+//! `cargo run --release -p packaging [-- --dist]`: builds each FMU crate's library and
+//! writes `dist/<modelIdentifier>.fmu` = `modelDescription.xml` (generated from the
+//! crate's variable table) + `binaries/<platform>/<modelIdentifier>.<so|dll|dylib>` +
+//! `documentation/index.html`, then the closed loop of the two as an SSP 1.0 archive,
+//! `dist/FlexibleSpaceRobot_IFSM.ssp` (see [`ssp`]).
+//!
+//! Without `--dist` (`make fmus`) it builds for this machine only; with it (`make dist`,
+//! the release) for every platform of [`platform::PLATFORMS`] (see [`compile`]).
 
+mod compile;
 mod documentation;
+mod linker;
+mod platform;
 mod ssp;
 
+use documentation::Binary;
 use model_description::ModelInfo;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::ExitCode;
 
 /// One FMU to package.
 struct Fmu {
@@ -55,14 +62,86 @@ fn fmus() -> Vec<Fmu> {
     ]
 }
 
-fn main() {
-    if let Err(e) = run() {
-        eprintln!("packaging: {e}");
-        std::process::exit(1);
+fn main() -> ExitCode {
+    if let Some(real) = std::env::var_os(linker::REAL_LINKER) {
+        return linker::run(real, std::env::args_os().skip(1).collect());
+    }
+    let dist = match std::env::args().nth(1).as_deref() {
+        None => false,
+        Some("--dist") => true,
+        Some(other) => {
+            eprintln!("packaging: unknown argument {other}; usage: packaging [--dist]");
+            return ExitCode::from(2);
+        }
+    };
+    match run(dist) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("packaging: {e}");
+            ExitCode::FAILURE
+        }
     }
 }
 
-fn run() -> Result<(), String> {
+/// The libraries of one platform folder, and how the documentation describes it.
+struct Binaries {
+    binary: Binary<'static>,
+    /// The directory cargo wrote them to.
+    dir: PathBuf,
+    /// `lib` or nothing, as cargo names the target's libraries.
+    prefix: &'static str,
+    /// `so`, `dll` or `dylib`.
+    extension: &'static str,
+}
+
+impl Binaries {
+    fn release(p: &'static platform::Platform, dir: PathBuf) -> Self {
+        Self {
+            binary: Binary {
+                folder: p.folder,
+                machine: p.machine,
+                minimum_os: p.minimum_os,
+                tested: p.tested,
+            },
+            dir,
+            prefix: p.prefix,
+            extension: p.extension,
+        }
+    }
+
+    fn host(dir: PathBuf) -> Result<Self, String> {
+        let folder = platform::host_folder().ok_or_else(|| {
+            format!(
+                "the FMI standard names no platform folder for {} {}",
+                std::env::consts::OS,
+                std::env::consts::ARCH
+            )
+        })?;
+        Ok(Self {
+            binary: Binary {
+                folder,
+                machine: "the build machine (host build, make fmus)",
+                minimum_os: "the build machine's system (make dist builds the portable release)",
+                tested: "make test",
+            },
+            dir,
+            prefix: std::env::consts::DLL_PREFIX,
+            extension: std::env::consts::DLL_EXTENSION,
+        })
+    }
+
+    /// The library of cargo package `package` (`fmu-plant` → `libfmu_plant.so`).
+    fn library(&self, package: &str) -> PathBuf {
+        self.dir.join(format!(
+            "{}{}.{}",
+            self.prefix,
+            package.replace('-', "_"),
+            self.extension
+        ))
+    }
+}
+
+fn run(dist: bool) -> Result<(), String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .ok_or("no workspace root")?
@@ -70,26 +149,32 @@ fn run() -> Result<(), String> {
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
-    let dist = root.join("dist");
-    std::fs::create_dir_all(&dist).map_err(|e| format!("creating {}: {e}", dist.display()))?;
-    for fmu in fmus() {
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let status = Command::new(cargo)
-            .args(["build", "--release", "--quiet", "--lib", "-p", fmu.package])
-            .current_dir(&root)
-            .status()
-            .map_err(|e| format!("running cargo: {e}"))?;
-        if !status.success() {
-            return Err(format!("cargo build -p {} failed", fmu.package));
-        }
-        let so = target
-            .join("release")
-            .join(format!("lib{}.so", fmu.package.replace('-', "_")));
-        let path = dist.join(format!("{}.fmu", fmu.info.model_identifier));
-        write_fmu(&fmu, &so, &path)?;
+    let ws = compile::Workspace {
+        root: root.clone(),
+        target,
+    };
+    let dist_dir = root.join("dist");
+    std::fs::create_dir_all(&dist_dir)
+        .map_err(|e| format!("creating {}: {e}", dist_dir.display()))?;
+    let fmus = fmus();
+    let packages: Vec<&str> = fmus.iter().map(|f| f.package).collect();
+    let builds = if dist {
+        platform::PLATFORMS
+            .iter()
+            .map(|p| Ok((p, ws.build_for(p, &packages)?)))
+            .collect::<Result<Vec<_>, String>>()?
+            .into_iter()
+            .map(|(p, dir)| Binaries::release(p, dir))
+            .collect()
+    } else {
+        vec![Binaries::host(ws.build_host(&packages)?)?]
+    };
+    for fmu in &fmus {
+        let path = dist_dir.join(format!("{}.fmu", fmu.info.model_identifier));
+        write_fmu(fmu, &builds, &path)?;
         println!("wrote {}", path.display());
     }
-    write_system(&dist)?;
+    write_system(&dist_dir)?;
     Ok(())
 }
 
@@ -128,23 +213,31 @@ fn write_system(dist: &Path) -> Result<(), String> {
     Ok(())
 }
 
-fn write_fmu(fmu: &Fmu, so: &Path, path: &Path) -> Result<(), String> {
+fn write_fmu(fmu: &Fmu, builds: &[Binaries], path: &Path) -> Result<(), String> {
+    let id = fmu.info.model_identifier;
     let xml = model_description::model_description_xml(fmu.info).map_err(|e| e.to_string())?;
-    let binary = std::fs::read(so).map_err(|e| format!("reading {}: {e}", so.display()))?;
-    let html = documentation::index_html(fmu.info, &format!("{}\n{PAPER}", fmu.intro_html));
+    let binaries: Vec<&Binary> = builds.iter().map(|b| &b.binary).collect();
+    let intro = format!(
+        "{}\n{PAPER}\n{}",
+        fmu.intro_html,
+        documentation::platforms_html(&binaries)
+    );
+    let html = documentation::index_html(fmu.info, &intro);
+    let mut entries = vec![("modelDescription.xml".to_string(), xml.into_bytes())];
+    for b in builds {
+        let lib = b.library(fmu.package);
+        let data = std::fs::read(&lib).map_err(|e| format!("reading {}: {e}", lib.display()))?;
+        entries.push((
+            format!("binaries/{}/{id}.{}", b.binary.folder, b.extension),
+            data,
+        ));
+    }
+    entries.push(("documentation/index.html".to_string(), html.into_bytes()));
     let file =
         std::fs::File::create(path).map_err(|e| format!("creating {}: {e}", path.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
-    let entries = [
-        ("modelDescription.xml".to_string(), xml.into_bytes()),
-        (
-            format!("binaries/linux64/{}.so", fmu.info.model_identifier),
-            binary,
-        ),
-        ("documentation/index.html".to_string(), html.into_bytes()),
-    ];
     for (name, data) in entries {
         zip.start_file(name.as_str(), options)
             .map_err(|e| format!("{}: {e}", path.display()))?;

@@ -83,12 +83,21 @@ pub struct Fmu {
     pub path: PathBuf,
 }
 
-/// The shared object cargo built for this test run: `target/<profile>/lib<lib>.so`
-/// (the test executable is in `target/<profile>/deps/`).
+/// The shared object under test: `$<LIB>_LIBRARY` (e.g. `FMU_PLANT_LIBRARY`) if set —
+/// the cross tests point it at a binary taken from the shipped FMU — else the one cargo
+/// built for this test run, `target/<profile>/lib<lib>.so` (the test executable is in
+/// `target/<profile>/deps/`).
 pub fn product_path(spec: &Spec) -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let profile_dir = exe.parent().and_then(Path::parent).unwrap();
-    profile_dir.join(so_name(spec.lib))
+    library_override(spec, "LIBRARY").unwrap_or_else(|| {
+        let exe = std::env::current_exe().unwrap();
+        let profile_dir = exe.parent().and_then(Path::parent).unwrap();
+        profile_dir.join(so_name(spec.lib))
+    })
+}
+
+/// `$<LIB>_<what>`, e.g. `FMU_PLANT_FAULT_INJECTION_LIBRARY`.
+fn library_override(spec: &Spec, what: &str) -> Option<PathBuf> {
+    std::env::var_os(format!("{}_{what}", spec.lib.to_uppercase())).map(PathBuf::from)
 }
 
 fn so_name(lib: &str) -> String {
@@ -109,11 +118,16 @@ fn workspace_root() -> PathBuf {
 
 /// Build the `fault-injection` variant of the FMU crate into its own target directory,
 /// `target/fault-injection` (never `target/release`, where packaging takes the shipped
-/// shared objects from), once per test executable, and return its path.
+/// shared objects from), once per test executable, and return its path; or
+/// `$<LIB>_FAULT_INJECTION_LIBRARY`, built by whoever set it (the cross tests, whose
+/// test executables run under an emulator that cannot run cargo).
 pub fn fault_injection_path(spec: &Spec) -> PathBuf {
     static BUILT: OnceLock<PathBuf> = OnceLock::new();
     BUILT
         .get_or_init(|| {
+            if let Some(path) = library_override(spec, "FAULT_INJECTION_LIBRARY") {
+                return path;
+            }
             let root = workspace_root();
             let target = root.join("target").join("fault-injection");
             let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
