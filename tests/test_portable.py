@@ -4,7 +4,7 @@
 - win64: our conformance tests and our native master (tools/closed-loop), both built for
   x86_64-pc-windows-gnu, run the shipped DLLs under wine (`/usr/lib/wine/wine64`), with a
   test-only stand-in for Windows' bcryptprimitives.dll, which Wine 8 lacks
-  (tests/wine/bcryptprimitives.c);
+  (tests/wine/bcryptprimitives.c); FMPy's remoting (linux64 client, win64 server) too;
 - linux64: the master, built for glibc 2.17, runs the shipped shared objects under the
   loader of Debian 11 (glibc 2.31, a debootstrap into .tools/, `OLD_USERLAND`), where the
   host build cannot load; the newest symbol version is checked;
@@ -17,6 +17,7 @@ The cross builds need `make test-dist`'s environment (the Makefile's CROSS_ENV).
 """
 
 import io
+import json
 import os
 import re
 import shutil
@@ -83,23 +84,16 @@ def binaries(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def wine(tmp_path_factory):
-    """The environment for wine: its own prefix in .tools/, quiet, and the test-only
-    bcryptprimitives.dll stand-in on its DLL search path."""
+    """The environment for wine: its own prefix in .tools/, quiet, with the test-only
+    bcryptprimitives.dll stand-in in the prefix's system32, where Windows keeps the real
+    one (FMPy's loader does not search PATH for an FMU's dependencies)."""
     assert Path(WINE).exists(), f"{WINE} is missing: apt-get install wine64"
-    stand_in = tmp_path_factory.mktemp("wine-dlls")
-    run(
-        [
-            "x86_64-w64-mingw32-gcc",
-            "-shared",
-            "-O2",
-            "-o",
-            stand_in / "bcryptprimitives.dll",
-            ROOT / "tests/wine/bcryptprimitives.c",
-            "-ladvapi32",
-        ]
-    )
     env = dict(os.environ, WINEPREFIX=str(ROOT / ".tools/wine"), WINEDEBUG="-all")
-    env["WINEPATH"] = "Z:" + str(stand_in).replace("/", "\\")
+    system32 = ROOT / ".tools/wine/drive_c/windows/system32"
+    if not system32.exists():
+        run([WINE, "wineboot", "--init"], env=env, timeout=300)
+    c_file = ROOT / "tests/wine/bcryptprimitives.c"
+    run(["x86_64-w64-mingw32-gcc", "-shared", "-O2", "-o", system32 / "bcryptprimitives.dll", c_file, "-ladvapi32"])
     return env
 
 
@@ -331,3 +325,44 @@ def test_fmpy_validate_and_fmutool_check_pass(fmu):
         exe = Path(sys.executable).with_name(tool)
         assert exe.exists() or shutil.which(tool), f"{tool} missing: pip install -r tests/requirements.txt"
         run([exe, *args], timeout=300)
+
+
+REMOTE_SIMULATION = """
+import json, sys
+from fmpy import simulate_fmu
+r = simulate_fmu(
+    sys.argv[1], stop_time=1.0, output_interval=1e-2, start_values={"delta11": 0.01}, output=["q1", "delta11"]
+)
+print(json.dumps({n: r[n].tolist() for n in ("q1", "delta11")}))
+"""
+
+
+def test_fmpy_remoting_runs_win64_from_linux64_once_wine_cannot_see_the_lock_file(wine, tmp_path):
+    """FMPy's experimental remoting (fmpy.util.add_remoting(fmu, "linux64", "win64")) on the
+    plant without its linux64 binary. Its linux64 client starts `wine64 server_tcp.exe <dll>
+    <lock file>`, holds the lock file open and connects over TCP. The Windows server stops
+    as soon as it can open the lock file with no sharing (CreateFileA, share mode 0), which
+    on Windows fails while the client lives; wine emulates share modes among wine processes
+    only, so it succeeds at once: the server stops after answering its first call and the
+    client waits for the next answer forever (the hang). Given a `wine64` that drops the lock
+    file argument, the same FMU simulates under FMPy and agrees with linux64 to within the
+    integrator's tolerance; the client ends the server at fmi2FreeInstance."""
+    from fmpy.util import add_remoting
+
+    fmu = tmp_path / "remote.fmu"
+    with zipfile.ZipFile(DIST / "FlexibleSpaceRobot.fmu") as src, zipfile.ZipFile(fmu, "w") as dst:
+        for item in src.infolist():
+            if not item.filename.startswith(("binaries/linux64/", "binaries/darwin64/")):
+                dst.writestr(item, src.read(item))
+    add_remoting(str(fmu), "linux64", "win64")
+    shim = tmp_path / "bin" / "wine64"
+    shim.parent.mkdir()
+    shim.write_text(f'#!/bin/sh\nexec {WINE} "$1" "$2"  # without the lock file\n')
+    shim.chmod(0o755)
+    env = dict(wine, PATH=f"{shim.parent}:{os.environ['PATH']}")
+    remote = json.loads(run([sys.executable, "-c", REMOTE_SIMULATION, fmu], env=env, timeout=300).splitlines()[-1])
+    local = json.loads(run([sys.executable, "-c", REMOTE_SIMULATION, DIST / "FlexibleSpaceRobot.fmu"]).splitlines()[-1])
+    for name in remote:
+        a, b = np.array(remote[name]), np.array(local[name])
+        assert len(a) == len(b) == 101
+        assert np.max(np.abs(a - b)) <= 1e-8 * np.max(np.abs(b)), name

@@ -3,7 +3,7 @@
  * Rust's standard library for Windows (10 and later) imports ProcessPrng from it, so
  * neither our win64 FMUs nor our Windows test programs load under Wine 8 without it.
  * Real Windows 10+ has the DLL; it is never shipped. tests/test_portable.py builds this
- * with mingw-w64 and puts it on wine's DLL search path (WINEPATH) for the cross tests.
+ * with mingw-w64 into the system32 of the wine prefix of the cross tests (.tools/wine).
  * It fills the buffer from RtlGenRandom (advapi32's SystemFunction036), which Wine has. */
 #include <windows.h>
 
