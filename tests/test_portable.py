@@ -252,6 +252,8 @@ def test_win64_closed_loop_differs_from_linux64_as_two_glibc_versions_do(runs):
     d_glibc = relative_difference(runs["debian11"], runs["linux64"])
     ratio = {n: d_win[n] / max(d_glibc[n], 1e-15) for n in d_win}
     worst = max(d_win, key=d_win.get)
+    q = " / ".join(f"{d_win[n]:.1e} ({d_glibc[n]:.1e})" for n in ("q0", "q1", "q2"))
+    print(f"0-10 s: q0 / q1 / q2 win64 (glibc 2.31): {q}")
     print(
         f"0-10 s: win64 worst {worst} {d_win[worst]:.2e}; glibc 2.31 {d_glibc[worst]:.2e}; "
         f"largest ratio {max(ratio.values()):.2f} ({max(ratio, key=ratio.get)})"
