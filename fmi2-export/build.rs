@@ -19,7 +19,7 @@ fn main() {
     println!("cargo::metadata=cdylib_link_arg={arg}");
 }
 
-/// The argument for the target's linker, or `""` where none is known to work.
+/// The argument for the target's linker, or `""` where there is none (PE, Mach-O).
 fn link_arg(script: &Path) -> String {
     let target = env::var("TARGET").unwrap_or_default();
     let elf = env::var("CARGO_CFG_TARGET_OBJECT_FORMAT").map_or_else(
@@ -28,14 +28,8 @@ fn link_arg(script: &Path) -> String {
     );
     if !elf {
         // PE and Mach-O have no such argument: `make dist` links them through packaging,
-        // which filters rustc's own export list (packaging/src/linker.rs) and names the
-        // real linker in this variable.
-        println!("cargo::rerun-if-env-changed=FMI2_PACKAGING_REAL_LINKER");
-        if env::var_os("FMI2_PACKAGING_REAL_LINKER").is_none() {
-            println!(
-                "cargo::warning=fmi2-export: for {target}, only packaging (`make dist`) keeps the exports to the fmi2* functions; this library also exports callback_log"
-            );
-        }
+        // which filters rustc's own export list (packaging/src/linker.rs); a plain
+        // `cargo build --target` of them also exports fmi-sys's `callback_log`.
         return String::new();
     }
     // LLVM's lld merges our version script with rustc's: rust-lld (rustc's default linker
