@@ -3,7 +3,7 @@
 //! makes their shared object export only the `fmi2*` functions; applies it to this
 //! crate's own linked targets (the example FMU; for the test executables it changes
 //! nothing, they export no symbols anyway). `rustc-link-arg-examples` would not do:
-//! cargo applies it to executable examples only.
+//! cargo applies it to executable examples only. For PE and Mach-O, see `link_arg`.
 
 use std::env;
 use std::path::Path;
@@ -19,7 +19,7 @@ fn main() {
     println!("cargo::metadata=cdylib_link_arg={arg}");
 }
 
-/// The argument for the target's linker, or `""` where none is known to work.
+/// The argument for the target's linker, or `""` where there is none (PE, Mach-O).
 fn link_arg(script: &Path) -> String {
     let target = env::var("TARGET").unwrap_or_default();
     let elf = env::var("CARGO_CFG_TARGET_OBJECT_FORMAT").map_or_else(
@@ -27,16 +27,16 @@ fn link_arg(script: &Path) -> String {
         |format| format == "elf",
     );
     if !elf {
-        println!(
-            "cargo::warning=fmi2-export: no symbol-export restriction for {target}; the FMU may \
-                export extra symbols"
-        );
+        // PE and Mach-O have no such argument: `make dist` links them through packaging,
+        // which filters rustc's own export list (packaging/src/linker.rs); a plain
+        // `cargo build --target` of them also exports fmi-sys's `callback_log`.
         return String::new();
     }
-    // rust-lld (rustc's default linker on x86_64-unknown-linux-gnu) merges our version
-    // script with rustc's; GNU ld refuses a second script ("anonymous version tag cannot
-    // be combined"). With another linker, fall back to hiding the symbols of static
-    // libraries and rlibs, which works except under LTO.
+    // LLVM's lld merges our version script with rustc's: rust-lld (rustc's default linker
+    // on x86_64-unknown-linux-gnu) and zig's (cargo-zigbuild, `make dist`). GNU ld refuses
+    // a second script ("anonymous version tag cannot be combined"). With another linker,
+    // fall back to hiding the symbols of static libraries and rlibs, which works except
+    // under LTO.
     let flags = env::var("CARGO_ENCODED_RUSTFLAGS").unwrap_or_default();
     let other_linker = flags.split('\x1f').any(|f| {
         (f.contains("fuse-ld=") && !f.contains("fuse-ld=lld"))

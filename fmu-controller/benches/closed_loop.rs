@@ -6,7 +6,7 @@
 mod native_master;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use native_master::{ClosedLoop, libraries};
+use native_master::{STEP, closed_loop, libraries};
 
 fn bench(c: &mut Criterion) {
     let libs = libraries();
@@ -16,8 +16,8 @@ fn bench(c: &mut Criterion) {
         "IFSM 10 s at 1 ms, native Rust master through the C ABI",
         |b| {
             b.iter(|| {
-                let mut l = ClosedLoop::new(&libs, None, &[]);
-                (0..10_000).for_each(|_| l.step());
+                let mut l = closed_loop(&libs, None, &[]);
+                (0..10_000).for_each(|k| l.step(k as f64 * STEP, STEP).unwrap());
             })
         },
     );

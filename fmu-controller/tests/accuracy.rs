@@ -6,21 +6,31 @@
 #[path = "native_master/mod.rs"]
 mod native_master;
 
-use native_master::{ClosedLoop, libraries};
+use fmi2_export::importer::Wires;
+use native_master::{STEP, closed_loop, libraries};
 
 #[test]
 fn default_tolerance_loop_matches_a_tolerance_1e_12_loop() {
     let libs = libraries();
-    let mut default = ClosedLoop::new(&libs, None, &[]);
-    let mut tight = ClosedLoop::new(&libs, Some(1e-12), &[]);
+    let mut default = closed_loop(&libs, None, &[]);
+    let mut tight = closed_loop(&libs, Some(1e-12), &[]);
+    // The measured state: the plant outputs the controller reads.
+    let states = Wires::by_name(
+        fmu_plant::variables::info(),
+        fmu_controller::variables::info(),
+    )
+    .from;
+    let (mut a, mut b) = (vec![0.0; states.len()], vec![0.0; states.len()]);
     // Worst difference over the coordinates of D (q_b, q0..q2, δ) and the motor rotors.
     let info = fmu_plant::variables::info();
     let [motors_from, rates_from] = ["qm1", "q_b_dot"].map(|n| info.vr(n).expect("a plant state"));
     let (mut x, mut motors) = (0.0f64, 0.0f64);
-    for _ in 0..10_000 {
-        default.step();
-        tight.step();
-        for ((r, a), (_, b)) in default.measured().zip(tight.measured()) {
+    for k in 0..10_000 {
+        default.step(k as f64 * STEP, STEP).unwrap();
+        tight.step(k as f64 * STEP, STEP).unwrap();
+        default.plant.get_real(&states, &mut a).unwrap();
+        tight.plant.get_real(&states, &mut b).unwrap();
+        for ((&r, a), b) in states.iter().zip(&a).zip(&b) {
             let worst = if r < motors_from {
                 &mut x
             } else if r < rates_from {

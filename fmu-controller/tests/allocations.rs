@@ -9,6 +9,7 @@
 //! per thread, so the test harness's own threads do not interfere.
 
 use fmi2_export::Model;
+use fmi2_export::importer::Wires;
 #[path = "native_master/mod.rs"]
 mod native_master;
 
@@ -140,16 +141,16 @@ fn do_step_allocates_nothing_in_the_closed_loop_and_in_free_vibration() {
     let plant = Instance::<Plant>::new(&[]);
     let ctl = Instance::<IfsmController>::new(&[]);
     let (pi, ci) = (Plant::info(), IfsmController::info());
-    let (p2c, c2p) = (native_master::wires(pi, ci), native_master::wires(ci, pi));
-    let (mut y, mut u) = (vec![0.0; p2c.0.len()], vec![0.0; c2p.0.len()]);
+    let (p2c, c2p) = (Wires::by_name(pi, ci), Wires::by_name(ci, pi));
+    let (mut y, mut u) = (vec![0.0; p2c.from.len()], vec![0.0; c2p.from.len()]);
     let (mut in_steps, mut in_exchange) = (0, 0);
     for i in 0..2100 {
         let t = i as f64 * H;
         let exchange = allocations(|| {
-            plant.get(&p2c.0, &mut y);
-            ctl.set(&p2c.1, &y);
-            ctl.get(&c2p.0, &mut u);
-            plant.set(&c2p.1, &u);
+            plant.get(&p2c.from, &mut y);
+            ctl.set(&p2c.to, &y);
+            ctl.get(&c2p.from, &mut u);
+            plant.set(&c2p.to, &u);
         });
         let steps = allocations(|| {
             plant.step(t, H);
@@ -160,7 +161,10 @@ fn do_step_allocates_nothing_in_the_closed_loop_and_in_free_vibration() {
         }
     }
     // The plant alone in free vibration (the last stage reused at every step).
-    let free = Instance::<Plant>::new(&[(fmu_plant::variables::info().vr("delta11").expect("delta11"), 0.01)]);
+    let free = Instance::<Plant>::new(&[(
+        fmu_plant::variables::info().vr("delta11").expect("delta11"),
+        0.01,
+    )]);
     (0..100).for_each(|i| free.step(i as f64 * H, H));
     let in_free = allocations(|| (100..2100).for_each(|i| free.step(i as f64 * H, H)));
     println!(

@@ -15,7 +15,7 @@
 #[path = "native_master/mod.rs"]
 mod native_master;
 
-use native_master::{ClosedLoop, free_vibration, libraries};
+use native_master::{STEP, closed_loop, free_vibration, libraries};
 use std::process::Command;
 
 /// Instructions per closed-loop step (issue goal: ≤ 30,000).
@@ -84,8 +84,8 @@ fn callgrind_child() {
     let libs = libraries();
     match scenario {
         "closed" => {
-            let mut l = ClosedLoop::new(&libs, None, &[]);
-            (0..steps).for_each(|_| l.step());
+            let mut l = closed_loop(&libs, None, &[]);
+            (0..steps).for_each(|k| l.step(k as f64 * STEP, STEP).unwrap());
         }
         "plant" => free_vibration(&libs.0, steps),
         _ => panic!("unknown scenario {scenario}"),

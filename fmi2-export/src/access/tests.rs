@@ -123,9 +123,7 @@ fn outputs_locals_calculated() {
         settable(&state_output, CS, Instantiated)
             && settable(&state_output, CS, InitializationMode)
     );
-    assert!(
-        !settable(&state_output, CS, StepComplete) && !settable(&state_output, ME, EventMode)
-    );
+    assert!(!settable(&state_output, CS, StepComplete) && !settable(&state_output, ME, EventMode));
     let approx = var(Output, Variability::Continuous, Some(Initial::Approx));
     assert!(settable(&approx, CS, Instantiated) && !settable(&approx, CS, InitializationMode));
     for v in [
