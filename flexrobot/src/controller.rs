@@ -13,12 +13,13 @@
 //! 4. fast control τ_nf = −K_f [q_b, q̇_b, σ − K_m⁻¹τ_ns, σ̇] (Eq. (43)–(45)), zero for -NV;
 //! 5. motor law τ_m = (I + K_c)(τ_ns + τ_nf) − K_c K_m σ (Eq. (12)–(13)), τ0 = τ_oj[0].
 
-use crate::care::{CareError, lqr_gain};
+use crate::care::CareError;
 use crate::control::{Desired, FixedTimeGains, GainError, SlidingGains, positive};
-use crate::decomposition::{fast_subsystem, slow_subsystem, virtual_force_system};
+use crate::decomposition::slow_subsystem;
 use crate::dynamics::{Robot, split};
+use crate::lqr_design::{DesignConfiguration, LqrGains, design, diag};
 use crate::state::{DELTA, N_DOF, Q0, QB, State, joint_deflection};
-use nalgebra::{DMatrix, Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
 use std::fmt;
 
 /// Which law.
@@ -96,7 +97,7 @@ pub enum ControllerError {
         /// The solver's reason.
         error: CareError,
     },
-    /// The nominal model is singular at the initial configuration.
+    /// The nominal model is singular at the design configuration.
     Singular,
 }
 
@@ -107,7 +108,7 @@ impl fmt::Display for ControllerError {
             Self::Lqr { which, error } => write!(f, "the {which} LQR design failed: {error}"),
             Self::Singular => write!(
                 f,
-                "the nominal model is singular at the initial configuration"
+                "the nominal model is singular at the design configuration"
             ),
         }
     }
@@ -140,62 +141,6 @@ pub struct Command {
     pub force: Vector3<f64>,
 }
 
-/// One LQR design problem: minimise ∫ xᵀQx + uᵀRu for ẋ = Ax + Bu.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LqrProblem {
-    /// "virtual force (slow)" (Eq. (41)–(42)) or "fast subsystem" (Eq. (19), (43)–(45)).
-    pub name: &'static str,
-    /// A.
-    pub a: DMatrix<f64>,
-    /// B.
-    pub b: DMatrix<f64>,
-    /// Q.
-    pub q: DMatrix<f64>,
-    /// R.
-    pub r: DMatrix<f64>,
-}
-
-fn dynamic<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> DMatrix<f64> {
-    DMatrix::from_column_slice(R, C, m.as_slice())
-}
-
-/// The two LQR problems of the design, on the nominal model at the measured state `y0`:
-/// the virtual-force system (A_s, B_s) with Q_s, R_s, and the fast subsystem (A_f, B_f)
-/// with Q_f, R_f. Public so that the Riccati solutions can be checked independently.
-pub fn lqr_problems(
-    nominal: &Robot,
-    gains: &ControllerGains,
-    y0: &State,
-) -> Result<[LqrProblem; 2], ControllerError> {
-    let (kc, k1, k2) = (diag(gains.kc), diag(gains.k1), diag(gains.k2));
-    let (x, xd) = split(y0);
-    let slow = slow_subsystem(nominal, &kc, &x, &xd).ok_or(ControllerError::Singular)?;
-    let (a_s, b_s) = virtual_force_system(&slow, &k1, &k2);
-    let q = gains.qs;
-    let q_s = diag([
-        q[0], q[0], q[0], q[0], q[1], q[1], q[1], q[2], q[2], q[2], q[2], q[3], q[3], q[3],
-    ]);
-    let (a_f, b_f) = fast_subsystem(nominal, &kc, &x).ok_or(ControllerError::Singular)?;
-    let q = gains.qf;
-    let q_f = diag([q[0], q[1], q[2], q[2], q[3], q[3]]);
-    Ok([
-        LqrProblem {
-            name: "virtual force (slow)",
-            a: dynamic(&a_s),
-            b: dynamic(&b_s),
-            q: dynamic(&q_s),
-            r: DMatrix::identity(3, 3) * gains.rs,
-        },
-        LqrProblem {
-            name: "fast subsystem",
-            a: dynamic(&a_f),
-            b: dynamic(&b_f),
-            q: dynamic(&q_f),
-            r: DMatrix::identity(2, 2) * gains.rf,
-        },
-    ])
-}
-
 /// A designed controller: nominal model, gains and the two LQR gains.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Controller {
@@ -214,18 +159,15 @@ pub struct Controller {
 /// The hybrid-trajectory state z = [e_h, ė_h] (Eq. (36)).
 pub type Hybrid = SVector<f64, 6>;
 
-fn diag<const N: usize>(v: [f64; N]) -> SMatrix<f64, N, N> {
-    SMatrix::from_diagonal(&SVector::from(v))
-}
-
 impl Controller {
-    /// Validates the gains and designs both LQR gains on the nominal model at the
-    /// measured initial state `y0` (the gains are then constant).
+    /// Validates the gains and designs both LQR gains on the nominal model at the design
+    /// configuration (`lqr_design`; the gains are then constant). The measured state
+    /// enters only through [`Controller::initial_hybrid`] and [`Controller::command`].
     pub fn new(
         mode: Mode,
         nominal: Robot,
         gains: ControllerGains,
-        y0: &State,
+        configuration: &DesignConfiguration,
     ) -> Result<Self, ControllerError> {
         gains.fixed_time.validate()?;
         gains.sliding.validate()?;
@@ -259,15 +201,7 @@ impl Controller {
         }
         positive("rs", gains.rs)?;
         positive("rf", gains.rf)?;
-        let [slow, fast] = lqr_problems(&nominal, &gains, y0)?;
-        let solve = |p: &LqrProblem| {
-            lqr_gain(&p.a, &p.b, &p.q, &p.r).map_err(|error| ControllerError::Lqr {
-                which: p.name,
-                error,
-            })
-        };
-        let ks = SMatrix::<f64, 3, 14>::from_iterator(solve(&slow)?.0.iter().copied());
-        let kf = SMatrix::<f64, 2, 6>::from_iterator(solve(&fast)?.0.iter().copied());
+        let LqrGains { ks, kf } = design(&nominal, &gains, configuration)?;
         let (kc, k1, k2) = (diag(gains.kc), diag(gains.k1), diag(gains.k2));
         Ok(Self {
             mode,
@@ -279,6 +213,14 @@ impl Controller {
             ks,
             kf,
         })
+    }
+
+    /// The designed LQR gains K_s, K_f.
+    pub fn lqr_gains(&self) -> LqrGains {
+        LqrGains {
+            ks: self.ks,
+            kf: self.kf,
+        }
     }
 
     /// The law.

@@ -15,8 +15,11 @@ pub mod decomposition;
 pub mod dynamics;
 pub mod integrate;
 pub mod kinematics;
+pub mod lqr_design;
 pub mod params;
+pub mod scenario;
 pub mod state;
+pub mod uncertainty;
 
 pub use dynamics::{DynamicsError, Inputs, Robot};
 pub use params::{ParamError, Params};

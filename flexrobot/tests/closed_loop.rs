@@ -4,6 +4,7 @@
 use flexrobot::control::paper_trajectory;
 use flexrobot::controller::{Controller, ControllerGains, Hybrid, Mode};
 use flexrobot::integrate::{Integrator, Method, Tolerances};
+use flexrobot::lqr_design::DesignConfiguration;
 use flexrobot::state::{N_STATES, initial_state};
 use flexrobot::{Inputs, Params, Robot, State};
 
@@ -19,7 +20,7 @@ fn run(mode: Mode, plant: Params, nominal: Params, t_end: f64) -> Run {
         mode,
         Robot::new(nominal).unwrap(),
         ControllerGains::default(),
-        &initial_state(),
+        &DesignConfiguration::default(),
     )
     .unwrap();
     let mut y: State = initial_state();

@@ -11,6 +11,7 @@ pub mod variables;
 use flexrobot::control::{Desired, paper_trajectory};
 use flexrobot::controller::{Command, Controller, ControllerGains, Hybrid, Mode};
 use flexrobot::integrate::{Integrator, Method, Tolerances};
+use flexrobot::lqr_design::DesignConfiguration;
 use flexrobot::params::SPECS;
 use flexrobot::state::initial_state;
 use flexrobot::{Params, Robot, State};
@@ -103,7 +104,8 @@ impl IfsmController {
         let mode = mode_of(self.mode)
             .ok_or_else(|| ModelError::error(format!("mode = {} is not a Mode item", self.mode)))?;
         let gains = gains_from_array(&self.gains, &self.exponents);
-        Controller::new(mode, nominal, gains, y).map_err(|e| ModelError::error(e.to_string()))
+        Controller::new(mode, nominal, gains, &DesignConfiguration::of_state(y))
+            .map_err(|e| ModelError::error(e.to_string()))
     }
 
     /// The controller: the designed one, or during initialisation one designed now.

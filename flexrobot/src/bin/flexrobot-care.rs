@@ -5,11 +5,13 @@
 //!   row-major, whitespace-separated, from stdin, and prints P (n×n) row-major, or
 //!   `error: <reason>` and exits 1.
 //! - `flexrobot-care design` prints the controller's two LQR problems (default gains,
-//!   nominal model = paper parameters, paper initial state), each as
+//!   nominal model = paper parameters, the default design configuration = the paper's
+//!   initial state), each as
 //!   `<name>\n n m\n A B Q R P` in the same format.
 
 use flexrobot::care::solve_care;
-use flexrobot::controller::{ControllerGains, lqr_problems};
+use flexrobot::controller::ControllerGains;
+use flexrobot::lqr_design::{DesignConfiguration, lqr_problems};
 use flexrobot::{Params, Robot};
 use nalgebra::DMatrix;
 use std::io::Read;
@@ -62,7 +64,7 @@ fn design() -> Result<(), String> {
     let problems = lqr_problems(
         &robot,
         &ControllerGains::default(),
-        &flexrobot::state::initial_state(),
+        &DesignConfiguration::default(),
     )
     .map_err(|e| e.to_string())?;
     for p in &problems {

@@ -1,0 +1,287 @@
+//! The paper's closed-loop scenario (Sec. 5) in pure Rust: the plant, the controller on
+//! its own nominal model, a zero-order hold of the command over each communication step,
+//! and the scores of docs/RESULTS.md.
+//!
+//! It repeats, call for call, what the two FMUs do under the Gauss–Seidel master of
+//! `tests/cosim.py` (exchange at t_k, then step both):
+//!
+//! - plant: Dormand–Prince 5(4) at rtol 1e-8, atol 1e-10 (the plant FMU's defaults), the
+//!   step size carried across communication steps, a non-finite trial state handed back as
+//!   NaN (so that the step is rejected and retried), the model's domain checked in every
+//!   evaluation and at the end of every step ([`Robot::check_domain`]);
+//! - controller: designed once at the design configuration, the hybrid generator
+//!   (Eq. (36)) started on the measured state (e_h(0) = e(0), ė_h(0) = ė(0)) and integrated
+//!   across each step by RK4 with 1 ms substeps with the measured state held; its clock
+//!   advanced as the FMU's, t ← t + h.
+//!
+//! The scores: "tracks" = every |e_i| < 0.0199 rad at every communication point of
+//! [5.6 s, end] (the paper's IFSM system convergence bound, `tests/reproduce.py`) and the
+//! run reached its end; peaks of |q_b|, |σ_k|, |δ_kj| and |τ| over the whole run.
+
+use crate::control::{Desired, paper_trajectory};
+use crate::controller::{Command, Controller, ControllerError, ControllerGains, Hybrid, Mode};
+use crate::integrate::{IntegrateError, Integrator, Method, Tolerances};
+use crate::lqr_design::DesignConfiguration;
+use crate::state::{DELTA, N_STATES, QB, State, initial_state, joint_deflection};
+use crate::{Inputs, Params, Robot};
+use std::fmt;
+
+/// The paper's tracking level: "the error is 0.0199 rad" (Sec. 5) [rad].
+pub const TRACKING_THRESHOLD: f64 = 0.0199;
+/// Start of the tracking window: the paper's IFSM system convergence bound [s].
+pub const LATE_START: f64 = 5.6;
+/// The hybrid generator's RK4 substep, as in the controller FMU [s].
+pub const HYBRID_STEP: f64 = 1e-3;
+
+/// One closed-loop experiment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scenario {
+    /// The plant's parameters.
+    pub plant: Params,
+    /// The controller's nominal model.
+    pub nominal: Params,
+    /// The law.
+    pub mode: Mode,
+    /// The controller's gains and options.
+    pub gains: ControllerGains,
+    /// Where both LQR gains are designed.
+    pub design: DesignConfiguration,
+    /// The plant's initial state.
+    pub initial: State,
+    /// Stop time [s].
+    pub duration: f64,
+    /// Communication step (zero-order hold of the command) [s].
+    pub step: f64,
+    /// Constant disturbances d0, d1, d2 [N·m].
+    pub disturbance: [f64; 3],
+}
+
+impl Default for Scenario {
+    /// Sec. 5: paper parameters for plant and model, IFSM at the default gains, the
+    /// paper's initial state, 10 s at 1 ms, no disturbance.
+    fn default() -> Self {
+        Self {
+            plant: Params::default(),
+            nominal: Params::default(),
+            mode: Mode::Ifsm,
+            gains: ControllerGains::default(),
+            design: DesignConfiguration::default(),
+            initial: initial_state(),
+            duration: 10.0,
+            step: 1e-3,
+            disturbance: [0.0; 3],
+        }
+    }
+}
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum End {
+    /// It reached the stop time.
+    Completed,
+    /// The plant left its domain or its integration failed in the step from `t`
+    /// (the plant FMU's fmi2Discard).
+    Plant {
+        /// Start of the failed step [s].
+        t: f64,
+        /// What happened.
+        message: String,
+    },
+    /// The controller could not evaluate its law at `t` (singular nominal model,
+    /// non-finite command or hybrid state; the controller FMU's fmi2Error/fmi2Discard).
+    Controller {
+        /// Communication point [s].
+        t: f64,
+        /// What happened.
+        message: String,
+    },
+}
+
+impl End {
+    /// The time at which the run stopped early, or `None` if it completed.
+    pub fn diverged_at(&self) -> Option<f64> {
+        match self {
+            End::Completed => None,
+            End::Plant { t, .. } | End::Controller { t, .. } => Some(*t),
+        }
+    }
+}
+
+impl fmt::Display for End {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            End::Completed => write!(f, "completed"),
+            End::Plant { t, message } => write!(f, "plant at {t:.3} s: {message}"),
+            End::Controller { t, message } => write!(f, "controller at {t:.3} s: {message}"),
+        }
+    }
+}
+
+/// One communication point: time, measured state and the command applied over the step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// t_k [s].
+    pub t: f64,
+    /// The plant state at t_k.
+    pub y: State,
+    /// The controller's command and diagnostics at t_k.
+    pub command: Command,
+}
+
+/// The scores of a run (maxima over the communication points reached).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Metrics {
+    /// How it ended.
+    pub end: End,
+    /// max |e_i| over t ≥ [`LATE_START`] [rad] (0 if the run ended before).
+    pub late_e: [f64; 3],
+    /// max |q_b| [m].
+    pub max_qb: f64,
+    /// max |σ_k| [rad].
+    pub max_sigma: [f64; 2],
+    /// max |δ_kj| [m].
+    pub max_delta: [f64; 4],
+    /// max |τ0|, |τ_m1|, |τ_m2| [N·m].
+    pub max_tau: [f64; 3],
+}
+
+impl Metrics {
+    fn new() -> Self {
+        Self {
+            end: End::Completed,
+            late_e: [0.0; 3],
+            max_qb: 0.0,
+            max_sigma: [0.0; 2],
+            max_delta: [0.0; 4],
+            max_tau: [0.0; 3],
+        }
+    }
+
+    fn observe(&mut self, s: &Sample) {
+        let up = |m: &mut f64, v: f64| *m = m.max(v.abs());
+        if s.t >= LATE_START {
+            for (m, e) in self.late_e.iter_mut().zip(s.command.e.iter()) {
+                up(m, *e);
+            }
+        }
+        up(&mut self.max_qb, s.y[QB]);
+        let (sigma, _) = joint_deflection(&s.y);
+        for (m, v) in self.max_sigma.iter_mut().zip(sigma) {
+            up(m, v);
+        }
+        for (i, m) in self.max_delta.iter_mut().enumerate() {
+            up(m, s.y[DELTA + i]);
+        }
+        let c = &s.command;
+        for (m, v) in self
+            .max_tau
+            .iter_mut()
+            .zip([c.tau0, c.tau_m[0], c.tau_m[1]])
+        {
+            up(m, v);
+        }
+    }
+
+    /// The run completed and every |e_i| < [`TRACKING_THRESHOLD`] on [5.6 s, end].
+    pub fn tracks(&self) -> bool {
+        self.end == End::Completed && self.late_e.iter().all(|e| *e < TRACKING_THRESHOLD)
+    }
+
+    /// max_i of [`Metrics::late_e`].
+    pub fn late_error(&self) -> f64 {
+        self.late_e.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+impl Scenario {
+    /// Runs the closed loop, calling `observe` at every communication point reached
+    /// (t_0 = 0 … t_N = duration, N = round(duration/step)), and returns how it ended.
+    /// Fails only if the controller cannot be designed.
+    pub fn simulate(&self, mut observe: impl FnMut(&Sample)) -> Result<End, ControllerError> {
+        let robot = Robot::new(self.plant).map_err(|_| ControllerError::Singular)?;
+        let nominal = Robot::new(self.nominal).map_err(|_| ControllerError::Singular)?;
+        let ctl = Controller::new(self.mode, nominal, self.gains, &self.design)?;
+        let h = self.step;
+        let n = (self.duration / h).round() as usize;
+        let desired: fn(f64) -> Desired = paper_trajectory;
+        let mut y = self.initial;
+        let mut z: Hybrid = Controller::initial_hybrid(&y, &desired(0.0), true);
+        let mut plant = Integrator::<N_STATES>::new(Method::DormandPrince45, Tolerances::default())
+            .expect("valid default tolerances");
+        let mut hybrid =
+            Integrator::<6>::new(Method::Rk4 { h: HYBRID_STEP }, Tolerances::default())
+                .expect("valid RK4 step");
+        let mut clock = 0.0; // the controller FMU's time: t ← t + h after each step
+        for k in 0..=n {
+            let t = k as f64 * h; // the master's communication point
+            let Some(command) = ctl.command(&y, &desired(clock), &z) else {
+                return Ok(End::Controller {
+                    t,
+                    message: "the nominal model is singular at the measured state".into(),
+                });
+            };
+            if ![command.tau0, command.tau_m[0], command.tau_m[1]]
+                .iter()
+                .all(|v| v.is_finite())
+            {
+                return Ok(End::Controller {
+                    t,
+                    message: "the command is not finite".into(),
+                });
+            }
+            observe(&Sample { t, y, command });
+            if k == n {
+                break;
+            }
+            if ctl.mode().suppresses_vibration() {
+                // The controller FMU's fmi2DoStep: the measured state held at y(t_k).
+                let rhs = |tt: f64, zz: &Hybrid| {
+                    Ok::<_, std::convert::Infallible>(ctl.hybrid_derivative(&y, &desired(tt), zz))
+                };
+                z = match hybrid.advance(rhs, t, &z, t + h) {
+                    Ok((z1, _)) => z1,
+                    Err(e) => {
+                        return Ok(End::Controller {
+                            t,
+                            message: format!("hybrid trajectory generator: {e}"),
+                        });
+                    }
+                };
+            }
+            let u = Inputs {
+                tau0: command.tau0,
+                tau_m: command.tau_m,
+                d: self.disturbance,
+            };
+            let rhs = |tau: f64, y: &State| {
+                if y.iter().any(|v| !v.is_finite()) {
+                    return Ok(State::repeat(f64::NAN));
+                }
+                robot
+                    .check_domain(y)
+                    .map_err(|e| format!("at t = {tau} s: {e}"))?;
+                robot
+                    .derivative(y, &u)
+                    .map_err(|e| format!("at t = {tau} s: {e}"))
+            };
+            let plant_end = |message| Ok(End::Plant { t, message });
+            y = match plant.advance(rhs, t, &y, t + h) {
+                Ok((y1, _)) => match robot.check_domain(&y1) {
+                    Ok(()) => y1,
+                    Err(e) => return plant_end(format!("at t = {} s: {e}", t + h)),
+                },
+                Err(IntegrateError::Rhs(message)) => return plant_end(message),
+                Err(e) => return plant_end(e.to_string()),
+            };
+            clock += h;
+        }
+        Ok(End::Completed)
+    }
+
+    /// Runs the closed loop and scores it.
+    pub fn metrics(&self) -> Result<Metrics, ControllerError> {
+        let mut m = Metrics::new();
+        m.end = self.simulate(|s| m.observe(s))?;
+        Ok(m)
+    }
+}
