@@ -11,7 +11,8 @@
 //! 3. slow control τ_oj = M0 (q̈_ref + v) + n0 with v the sliding-mode error acceleration
 //!    on e_r = q − q_ref (fixed-time, Eq. (28)/(38); or conventional, ISM);
 //! 4. fast control τ_nf = −K_f [q_b, q̇_b, σ − K_m⁻¹τ_ns, σ̇] (Eq. (43)–(45)), zero for -NV;
-//! 5. motor law τ_m = (I + K_c)(τ_ns + τ_nf) − K_c K_m σ (Eq. (12)–(13)), τ0 = τ_oj[0].
+//! 5. motor law τ_m = (I + K_c)(τ_ns + τ_nf) − K_c K_m σ (Eq. (12)–(13)), τ0 = τ_oj[0];
+//! 6. optional actuator limits |τ| ≤ τ_max per channel (off by default).
 
 use crate::care::CareError;
 use crate::control::{Desired, FixedTimeGains, GainError, SlidingGains, positive};
@@ -63,6 +64,13 @@ pub struct ControllerGains {
     pub qf: [f64; 4],
     /// R_f = rf·I2.
     pub rf: f64,
+    /// κ ∈ [0, 1]: the share of the links' elastic force −R12R22⁻¹K_δδ that n0
+    /// compensates, n0 = h_q − R12R22⁻¹h_δ − κ R12R22⁻¹K_δδ. κ = 1 is the paper's c1
+    /// (Eq. (18), (20)–(21)); κ < 1 keeps the compensation below the true force for a
+    /// nominal K_δ that is too stiff (docs/CONTROLLER.md, "robust elastic compensation").
+    pub elastic_compensation: f64,
+    /// Actuator limits: |τ0|, |τ_m1|, |τ_m2| are clamped to these [N·m] (∞: no limit).
+    pub tau_max: [f64; 3],
 }
 
 impl Default for ControllerGains {
@@ -81,6 +89,8 @@ impl Default for ControllerGains {
             rs: 1.0,
             qf: [1e4, 1.0, 1e2, 1.0],
             rf: 1.0,
+            elastic_compensation: 1.0,
+            tau_max: [f64::INFINITY; 3],
         }
     }
 }
@@ -201,6 +211,27 @@ impl Controller {
         }
         positive("rs", gains.rs)?;
         positive("rf", gains.rf)?;
+        let kappa = gains.elastic_compensation;
+        if !(0.0..=1.0).contains(&kappa) {
+            return Err(GainError {
+                name: "elastic_compensation",
+                reason: format!("{kappa} must be in [0, 1]"),
+            }
+            .into());
+        }
+        for (v, name) in gains
+            .tau_max
+            .iter()
+            .zip(["tau_max0", "tau_max1", "tau_max2"])
+        {
+            if v.is_nan() || *v <= 0.0 {
+                return Err(GainError {
+                    name,
+                    reason: format!("{v} must be > 0 (infinite: no limit)"),
+                }
+                .into());
+            }
+        }
         let LqrGains { ks, kf } = design(&nominal, &gains, configuration)?;
         let (kc, k1, k2) = (diag(gains.kc), diag(gains.k1), diag(gains.k2));
         Ok(Self {
@@ -308,7 +339,8 @@ impl Controller {
                 (g.error_acceleration(&er, &erd), g.sliding(&er, &erd))
             }
         };
-        let tau_oj = slow.m * (qdd_ref + v) + slow.n;
+        let n0 = slow.n - slow.elastic * (1.0 - self.gains.elastic_compensation);
+        let tau_oj = slow.m * (qdd_ref + v) + n0;
         let tau_ns = Vector2::new(tau_oj[1], tau_oj[2]);
         let p = self.nominal.params();
         let km = Matrix2::from_diagonal(&p.km.into());
@@ -330,9 +362,11 @@ impl Controller {
             Vector2::zeros()
         };
         let tau_m = (Matrix2::identity() + self.kc) * (tau_ns + tau_nf) - self.kc * km * sigma;
+        let limit = |v: f64, max: f64| v.clamp(-max, max);
+        let lim = &self.gains.tau_max;
         Some(Command {
-            tau0: tau_oj[0],
-            tau_m: [tau_m[0], tau_m[1]],
+            tau0: limit(tau_oj[0], lim[0]),
+            tau_m: [limit(tau_m[0], lim[1]), limit(tau_m[1], lim[2])],
             qd: desired.q,
             e: q - desired.q,
             qh: q_ref,

@@ -19,6 +19,9 @@ pub struct Slow {
     /// C q̇ + c1 = h_q − R12 R22⁻¹ (h_δ + K_δ δ), Eq. (18): only the vector is needed
     /// (the factorisation of h into H ẋ is not unique).
     pub n: Vector3<f64>,
+    /// Its elastic part −R12 R22⁻¹ K_δ δ: the links' modal stiffness force as the rigid
+    /// coordinates feel it (the part of c1 that a wrong nominal EI_k or l_k gets wrong).
+    pub elastic: Vector3<f64>,
     /// R22⁻¹ R21: how rigid accelerations drive the link modes, δ̈ = −R22⁻¹(R21 q̈ + h_δ + K_δ δ).
     pub r22_inv_r21: SMatrix<f64, 4, 3>,
     /// R22⁻¹ K_δ: the link modes' stiffness per modal inertia.
@@ -60,6 +63,7 @@ pub fn slow_subsystem(robot: &Robot, kc: &Matrix2<f64>, x: &Vec8, xd: &Vec8) -> 
     Some(Slow {
         m: r11 - r12 * r22_inv * r21,
         n: h_q - r12 * r22_inv * (h_d + k * delta),
+        elastic: -(r12 * r22_inv * k * delta),
         r22_inv_r21: r22_inv * r21,
         r22_inv_k: r22_inv * k,
     })

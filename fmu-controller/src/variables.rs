@@ -288,6 +288,7 @@ pub fn gains_from_array(v: &[f64; 26], n: &[i32; 8]) -> ControllerGains {
         rs: v[20],
         qf: [v[21], v[22], v[23], v[24]],
         rf: v[25],
+        ..ControllerGains::default()
     }
 }
 
