@@ -15,6 +15,7 @@ pub mod decomposition;
 pub mod dynamics;
 pub mod integrate;
 pub mod kinematics;
+pub mod linearisation;
 pub mod lqr_design;
 pub mod params;
 pub mod scenario;

@@ -54,6 +54,8 @@ pub struct Scenario {
     pub step: f64,
     /// Constant disturbances d0, d1, d2 [N·m].
     pub disturbance: [f64; 3],
+    /// The desired trajectory.
+    pub reference: Reference,
 }
 
 impl Default for Scenario {
@@ -70,6 +72,7 @@ impl Default for Scenario {
             duration: 10.0,
             step: 1e-3,
             disturbance: [0.0; 3],
+            reference: Reference::Paper,
         }
     }
 }
@@ -193,85 +196,172 @@ impl Metrics {
     }
 }
 
+/// The desired trajectory of a scenario.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Reference {
+    /// The paper's q_d(t) (Sec. 5, [`paper_trajectory`]).
+    Paper,
+    /// A constant q_d (zero rates): regulation at a configuration.
+    Hold([f64; 3]),
+}
+
+impl Reference {
+    /// q_d, q̇_d, q̈_d at t.
+    pub fn at(&self, t: f64) -> Desired {
+        match self {
+            Reference::Paper => paper_trajectory(t),
+            Reference::Hold(q) => Desired {
+                q: (*q).into(),
+                ..Desired::default()
+            },
+        }
+    }
+}
+
+/// The plant and the designed controller with their integrators: what the two FMUs do
+/// at one communication point ([`ClosedLoop::command`], then [`ClosedLoop::advance`]).
+#[derive(Clone, Debug)]
+pub struct ClosedLoop {
+    /// The plant.
+    pub robot: Robot,
+    /// The designed controller.
+    pub controller: Controller,
+    plant: Integrator<N_STATES>,
+    hybrid: Integrator<6>,
+    disturbance: [f64; 3],
+}
+
+impl ClosedLoop {
+    /// Designs the controller of `s` and sets up both integrators as the FMUs do.
+    pub fn new(s: &Scenario) -> Result<Self, ControllerError> {
+        let robot = Robot::new(s.plant).map_err(|_| ControllerError::Singular)?;
+        let nominal = Robot::new(s.nominal).map_err(|_| ControllerError::Singular)?;
+        Ok(Self {
+            robot,
+            controller: Controller::new(s.mode, nominal, s.gains, &s.design)?,
+            plant: Integrator::new(Method::DormandPrince45, Tolerances::default())
+                .expect("valid default tolerances"),
+            hybrid: Integrator::new(Method::Rk4 { h: HYBRID_STEP }, Tolerances::default())
+                .expect("valid RK4 step"),
+            disturbance: s.disturbance,
+        })
+    }
+
+    /// The same loop with the plant integrated by `method` (e.g. fixed-step RK4, a smooth
+    /// map of the state for [`crate::linearisation`]).
+    pub fn with_plant_method(mut self, method: Method) -> Self {
+        self.plant = Integrator::new(method, Tolerances::default()).expect("valid method");
+        self
+    }
+
+    /// The controller's output for the measured state y, the hybrid state z and the
+    /// desired trajectory at the controller's clock, or why it has none.
+    pub fn command(
+        &self,
+        t: f64,
+        y: &State,
+        z: &Hybrid,
+        desired: &Desired,
+    ) -> Result<Command, End> {
+        let fail = |message: &str| End::Controller {
+            t,
+            message: message.into(),
+        };
+        let command = self
+            .controller
+            .command(y, desired, z)
+            .ok_or_else(|| fail("the nominal model is singular at the measured state"))?;
+        if [command.tau0, command.tau_m[0], command.tau_m[1]]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            Ok(command)
+        } else {
+            Err(fail("the command is not finite"))
+        }
+    }
+
+    /// Both fmi2DoSteps from t to t + h with the command held: the hybrid generator with
+    /// the measured state held at y (RK4, 1 ms substeps), the plant (Dormand–Prince, the
+    /// domain checked as the plant FMU does). Returns y(t + h), z(t + h).
+    pub fn advance(
+        &mut self,
+        t: f64,
+        h: f64,
+        y: &State,
+        z: &Hybrid,
+        command: &Command,
+        reference: &Reference,
+    ) -> Result<(State, Hybrid), End> {
+        let ctl = &self.controller;
+        let mut z1 = *z;
+        if ctl.mode().suppresses_vibration() {
+            let rhs = |tt: f64, zz: &Hybrid| {
+                Ok::<_, std::convert::Infallible>(ctl.hybrid_derivative(y, &reference.at(tt), zz))
+            };
+            z1 = self
+                .hybrid
+                .advance(rhs, t, z, t + h)
+                .map_err(|e| End::Controller {
+                    t,
+                    message: format!("hybrid trajectory generator: {e}"),
+                })?
+                .0;
+        }
+        let u = Inputs {
+            tau0: command.tau0,
+            tau_m: command.tau_m,
+            d: self.disturbance,
+        };
+        let robot = &self.robot;
+        let rhs = |tau: f64, y: &State| {
+            if y.iter().any(|v| !v.is_finite()) {
+                return Ok(State::repeat(f64::NAN));
+            }
+            robot
+                .check_domain(y)
+                .map_err(|e| format!("at t = {tau} s: {e}"))?;
+            robot
+                .derivative(y, &u)
+                .map_err(|e| format!("at t = {tau} s: {e}"))
+        };
+        let plant_end = |message| End::Plant { t, message };
+        let y1 = match self.plant.advance(rhs, t, y, t + h) {
+            Ok((y1, _)) => y1,
+            Err(IntegrateError::Rhs(message)) => return Err(plant_end(message)),
+            Err(e) => return Err(plant_end(e.to_string())),
+        };
+        robot
+            .check_domain(&y1)
+            .map_err(|e| plant_end(format!("at t = {} s: {e}", t + h)))?;
+        Ok((y1, z1))
+    }
+}
+
 impl Scenario {
     /// Runs the closed loop, calling `observe` at every communication point reached
     /// (t_0 = 0 … t_N = duration, N = round(duration/step)), and returns how it ended.
     /// Fails only if the controller cannot be designed.
     pub fn simulate(&self, mut observe: impl FnMut(&Sample)) -> Result<End, ControllerError> {
-        let robot = Robot::new(self.plant).map_err(|_| ControllerError::Singular)?;
-        let nominal = Robot::new(self.nominal).map_err(|_| ControllerError::Singular)?;
-        let ctl = Controller::new(self.mode, nominal, self.gains, &self.design)?;
+        let mut cl = ClosedLoop::new(self)?;
         let h = self.step;
         let n = (self.duration / h).round() as usize;
-        let desired: fn(f64) -> Desired = paper_trajectory;
         let mut y = self.initial;
-        let mut z: Hybrid = Controller::initial_hybrid(&y, &desired(0.0), true);
-        let mut plant = Integrator::<N_STATES>::new(Method::DormandPrince45, Tolerances::default())
-            .expect("valid default tolerances");
-        let mut hybrid =
-            Integrator::<6>::new(Method::Rk4 { h: HYBRID_STEP }, Tolerances::default())
-                .expect("valid RK4 step");
+        let mut z: Hybrid = Controller::initial_hybrid(&y, &self.reference.at(0.0), true);
         let mut clock = 0.0; // the controller FMU's time: t ← t + h after each step
         for k in 0..=n {
             let t = k as f64 * h; // the master's communication point
-            let Some(command) = ctl.command(&y, &desired(clock), &z) else {
-                return Ok(End::Controller {
-                    t,
-                    message: "the nominal model is singular at the measured state".into(),
-                });
+            let command = match cl.command(t, &y, &z, &self.reference.at(clock)) {
+                Ok(c) => c,
+                Err(end) => return Ok(end),
             };
-            if ![command.tau0, command.tau_m[0], command.tau_m[1]]
-                .iter()
-                .all(|v| v.is_finite())
-            {
-                return Ok(End::Controller {
-                    t,
-                    message: "the command is not finite".into(),
-                });
-            }
             observe(&Sample { t, y, command });
             if k == n {
                 break;
             }
-            if ctl.mode().suppresses_vibration() {
-                // The controller FMU's fmi2DoStep: the measured state held at y(t_k).
-                let rhs = |tt: f64, zz: &Hybrid| {
-                    Ok::<_, std::convert::Infallible>(ctl.hybrid_derivative(&y, &desired(tt), zz))
-                };
-                z = match hybrid.advance(rhs, t, &z, t + h) {
-                    Ok((z1, _)) => z1,
-                    Err(e) => {
-                        return Ok(End::Controller {
-                            t,
-                            message: format!("hybrid trajectory generator: {e}"),
-                        });
-                    }
-                };
-            }
-            let u = Inputs {
-                tau0: command.tau0,
-                tau_m: command.tau_m,
-                d: self.disturbance,
-            };
-            let rhs = |tau: f64, y: &State| {
-                if y.iter().any(|v| !v.is_finite()) {
-                    return Ok(State::repeat(f64::NAN));
-                }
-                robot
-                    .check_domain(y)
-                    .map_err(|e| format!("at t = {tau} s: {e}"))?;
-                robot
-                    .derivative(y, &u)
-                    .map_err(|e| format!("at t = {tau} s: {e}"))
-            };
-            let plant_end = |message| Ok(End::Plant { t, message });
-            y = match plant.advance(rhs, t, &y, t + h) {
-                Ok((y1, _)) => match robot.check_domain(&y1) {
-                    Ok(()) => y1,
-                    Err(e) => return plant_end(format!("at t = {} s: {e}", t + h)),
-                },
-                Err(IntegrateError::Rhs(message)) => return plant_end(message),
-                Err(e) => return plant_end(e.to_string()),
+            (y, z) = match cl.advance(t, h, &y, &z, &command, &self.reference) {
+                Ok(next) => next,
+                Err(end) => return Ok(end),
             };
             clock += h;
         }

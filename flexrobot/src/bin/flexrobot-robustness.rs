@@ -6,16 +6,20 @@
 //! flexrobot-robustness single [OPTIONS]          one run, nominal = plant (× --scale)
 //! flexrobot-robustness draws  [OPTIONS]          --draws N seeded draws (flexrobot::uncertainty)
 //! flexrobot-robustness oat    [OPTIONS]          each nominal_* alone at × --factors
+//! flexrobot-robustness eig    [OPTIONS]          modes of the loop linearised at rest at --at
 //!
 //! --mode ifsm|ifsm-nv|ism|ism-nv    the law (default ifsm)
 //! --set NAME=VALUE                  a gain by its FMU name (kc1, k1_0, qs_delta_dot, gamma1,
-//!                                   exp_m1, ...; kc, k1, k2 set all channels) (repeatable)
+//!                                   exp_m1, elastic_compensation, tau_max0, ...; kc, k1, k2,
+//!                                   tau_max set all channels) (repeatable)
 //! --scale NAME=FACTOR               multiply one nominal_* (e.g. EI2=1.2) (repeatable)
 //! --draws N --seed S                draws 0..N of seed S (default 1000, 0)
 //! --lengths X --others X            spreads of l0, l1, l2 and of the other 11 (default 0.02, 0.2)
 //! --factors A,B                     oat factors (default 0.8,1.2)
 //! --threads N                       worker threads (default 1)
 //! --duration T --step H             stop time and communication step (default 10, 1e-3)
+//! --at Q0,Q1,Q2 --eps E             eig: rest configuration (default the start one), and
+//!                                   the finite-difference step (default 1e-6)
 //! --csv PATH                        one row per run (draws, oat)
 //! --record PATH                     single: every communication point
 //! ```
@@ -25,6 +29,7 @@
 
 use flexrobot::control::OddRatio;
 use flexrobot::controller::{ControllerGains, Mode};
+use flexrobot::linearisation::{LoopMode, closed_loop_modes};
 use flexrobot::params::{N_PARAMS, SPECS};
 use flexrobot::scenario::{Metrics, Sample, Scenario};
 use flexrobot::uncertainty::{Spread, factors, scaled};
@@ -42,6 +47,8 @@ struct Options {
     threads: usize,
     csv: Option<String>,
     record: Option<String>,
+    at: [f64; 3],
+    eps: f64,
 }
 
 fn set_gain(g: &mut ControllerGains, name: &str, v: f64) -> Result<(), String> {
@@ -80,6 +87,8 @@ fn set_gain(g: &mut ControllerGains, name: &str, v: f64) -> Result<(), String> {
         "qf_sigma" => g.qf[2] = v,
         "qf_sigma_dot" => g.qf[3] = v,
         "rf" => g.rf = v,
+        "elastic_compensation" => g.elastic_compensation = v,
+        "tau_max" => g.tau_max = [v; 3],
         _ => {
             let indexed = |prefix: &str, n: usize| {
                 name.strip_prefix(prefix)
@@ -92,6 +101,8 @@ fn set_gain(g: &mut ControllerGains, name: &str, v: f64) -> Result<(), String> {
                 g.k1[i] = v;
             } else if let Some(i) = indexed("k2_", 3) {
                 g.k2[i] = v;
+            } else if let Some(i) = indexed("tau_max", 3) {
+                g.tau_max[i] = v;
             } else {
                 return Err(format!("unknown gain {name}"));
             }
@@ -135,6 +146,8 @@ fn parse(args: &[String]) -> Result<Options, String> {
         threads: 1,
         csv: None,
         record: None,
+        at: flexrobot::lqr_design::DesignConfiguration::default().q,
+        eps: 1e-6,
     };
     let num = |s: Option<&String>, what: &str| -> Result<f64, String> {
         s.ok_or(format!("{what} needs a value"))?
@@ -176,6 +189,16 @@ fn parse(args: &[String]) -> Result<Options, String> {
                     .split(',')
                     .map(|x| x.parse::<f64>().map_err(|e| format!("--factors: {e}")))
                     .collect::<Result<_, _>>()?
+            }
+            "--eps" => o.eps = num(it.next(), "--eps")?,
+            "--at" => {
+                let v: Vec<f64> = it
+                    .next()
+                    .ok_or("--at needs Q0,Q1,Q2")?
+                    .split(',')
+                    .map(|x| x.parse::<f64>().map_err(|e| format!("--at: {e}")))
+                    .collect::<Result<_, _>>()?;
+                o.at = v.try_into().map_err(|_| "--at needs three angles")?;
             }
             "--csv" => o.csv = Some(it.next().ok_or("--csv needs a path")?.clone()),
             "--record" => o.record = Some(it.next().ok_or("--record needs a path")?.clone()),
@@ -402,6 +425,27 @@ fn main_() -> Result<(), String> {
                 .collect();
             run_all(&o, cases).into_iter().collect::<Result<_, _>>()?
         }
+        "eig" => {
+            let s = Scenario {
+                nominal: scaled(&o.scenario.plant, &o.scale),
+                ..o.scenario
+            };
+            let modes = closed_loop_modes(&s, o.at, o.eps).map_err(|e| e.to_string())?;
+            for m in modes {
+                let mut order: Vec<usize> = (0..m.shares.len()).collect();
+                order.sort_by(|a, b| m.shares[*b].total_cmp(&m.shares[*a]));
+                let mut text = format!(
+                    "Re {:+10.3} 1/s  Im {:9.3} rad/s ",
+                    m.lambda.re,
+                    m.frequency()
+                );
+                for i in order.iter().take(4) {
+                    write!(text, " {} {:.2}", LoopMode::coordinate(*i), m.shares[*i]).unwrap();
+                }
+                let _ = writeln!(std::io::stdout(), "{text}");
+            }
+            return Ok(());
+        }
         "oat" => {
             let mut cases = vec![("exact".to_string(), [1.0; N_PARAMS])];
             for (j, p) in SPECS.iter().enumerate() {
@@ -417,13 +461,13 @@ fn main_() -> Result<(), String> {
     };
     let mut out = std::io::stdout().lock();
     if o.command == "draws" {
-        write!(out, "{}", summary(&rows, &o)).unwrap();
+        let _ = write!(out, "{}", summary(&rows, &o));
     } else {
         for r in &rows {
-            writeln!(out, "{}", line(r)).unwrap();
+            let _ = writeln!(out, "{}", line(r));
         }
     }
-    writeln!(out, "wall {:.1} s", t0.elapsed().as_secs_f64()).unwrap();
+    let _ = writeln!(out, "wall {:.1} s", t0.elapsed().as_secs_f64());
     if let Some(path) = &o.csv {
         std::fs::write(path, csv(&rows)).map_err(|e| format!("{path}: {e}"))?;
     }
