@@ -43,7 +43,8 @@ impl Mode {
     }
 }
 
-/// Everything the paper leaves open or gives, with the defaults of docs/CONTROLLER.md.
+/// Everything the paper leaves open or gives, with the defaults of docs/CONTROLLER.md
+/// ([`ControllerGains::default`]) and the paper's law ([`ControllerGains::paper_law`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControllerGains {
     /// Fixed-time sliding mode (paper Sec. 5 values).
@@ -71,10 +72,45 @@ pub struct ControllerGains {
     pub elastic_compensation: f64,
     /// Actuator limits: |τ0|, |τ_m1|, |τ_m2| are clamped to these [N·m] (∞: no limit).
     pub tau_max: [f64; 3],
+    /// Re-anchoring threshold [rad]: where some |e_r,i| = |q_i − q_h,i| exceeds it, the
+    /// hybrid trajectory restarts on the measured state ([`Controller::anchored_hybrid`]);
+    /// ∞: never after the start (the paper's generator).
+    pub reanchor: f64,
 }
 
 impl Default for ControllerGains {
+    /// The tuned defaults (docs/CONTROLLER.md, "defaults"): the robust elastic compensation
+    /// κ = 0.75, K1 = K2 = 2, Q_s = diag(5e3, 1, 1, 0.6), the fixed-time gains γ1 = 110,
+    /// β1 = 3, γ2 = 1.5, β2 = 6 (the paper's exponents), re-anchoring at 0.1 rad; K_c, Q_f,
+    /// R_s, R_f and ISM's gains as in [`ControllerGains::paper_law`]. At the nominal model
+    /// max|q_b| = 0.01435 m and |e| ≤ 0.0129 rad on 5.6–10 s; 96.7 % of 1000 nominal models
+    /// with lengths within ±2 % and the other 11 parameters within ±20 % track.
     fn default() -> Self {
+        Self {
+            fixed_time: FixedTimeGains {
+                gamma1: 110.0,
+                beta1: 3.0,
+                gamma2: 1.5,
+                beta2: 6.0,
+                ..FixedTimeGains::default()
+            },
+            k1: [2.0; 3],
+            k2: [2.0; 3],
+            qs: [5e3, 1.0, 1.0, 0.6],
+            elastic_compensation: 0.75,
+            reanchor: 0.1,
+            ..Self::paper_law()
+        }
+    }
+}
+
+impl ControllerGains {
+    /// The paper's law as first reproduced (docs/RESULTS.md): the printed fixed-time gains
+    /// (Sec. 5), the full compensation of c1 (κ = 1, Eq. (18)), no re-anchoring, no torque
+    /// limit, and our choices for what the paper leaves open: K_c = 10 I, K1 = K2 = 4 I,
+    /// Q_s = diag(1e4, 1, 1, 1), R_s = I, Q_f = diag(1e4, 1, 100, 1), R_f = I, ISM's λ = 1,
+    /// ε = 2 with a 0.02 rad/s boundary layer.
+    pub fn paper_law() -> Self {
         Self {
             fixed_time: FixedTimeGains::default(),
             sliding: SlidingGains {
@@ -91,6 +127,7 @@ impl Default for ControllerGains {
             rf: 1.0,
             elastic_compensation: 1.0,
             tau_max: [f64::INFINITY; 3],
+            reanchor: f64::INFINITY,
         }
     }
 }
@@ -275,6 +312,28 @@ impl Controller {
             }
         }
         z
+    }
+
+    /// The hybrid state to evaluate the law with at a communication point: z itself, or,
+    /// if the measured configuration is further than [`ControllerGains::reanchor`] from the
+    /// hybrid trajectory in some coordinate (|q_i − q_h,i| > threshold), z restarted on the
+    /// measured state, e_h = e, ė_h = ė ([`Controller::initial_hybrid`]), so that e_r = 0.
+    ///
+    /// By construction e_r starts at 0 and the sliding law keeps it small (0.022 rad at
+    /// most in the paper scenario); a larger e_r means that the hybrid trajectory was started
+    /// on a state that is not the plant's: a master that fed zeros or stale start values
+    /// into the inputs at initialisation or for its first step (docs/CONTROLLER.md). The
+    /// -NV laws track q_d and have no hybrid state: z is returned unchanged.
+    pub fn anchored_hybrid(&self, y: &State, desired: &Desired, z: &Hybrid) -> Hybrid {
+        if !self.mode.suppresses_vibration() {
+            return *z;
+        }
+        let far = (0..3).any(|i| (y[Q0 + i] - desired.q[i] - z[i]).abs() > self.gains.reanchor);
+        if far {
+            Self::initial_hybrid(y, desired, true)
+        } else {
+            *z
+        }
     }
 
     /// Virtual force F = −K_s q_s, q_s = [δ, e, δ̇, ė] (Eq. (42)); zero for the -NV laws.

@@ -12,7 +12,11 @@
 //! - controller: designed once at the design configuration, the hybrid generator
 //!   (Eq. (36)) started on the measured state (e_h(0) = e(0), ė_h(0) = ė(0)) and integrated
 //!   across each step by RK4 with 1 ms substeps with the measured state held; its clock
-//!   advanced as the FMU's, t ← t + h.
+//!   set as the FMU's, t_k + h after the step from t_k.
+//!
+//! Checked against the two FMUs through FMPy (`tests/cosim.py`, paper scenario, 10 s):
+//! every state and torque bit for bit identical, at the defaults and with nominal EI2
+//! ×1.2 (same discard at 6.777 s).
 //!
 //! The scores: "tracks" = every |e_i| < 0.0199 rad at every communication point of
 //! [5.6 s, end] (the paper's IFSM system convergence bound, `tests/reproduce.py`) and the
@@ -22,7 +26,7 @@ use crate::control::{Desired, paper_trajectory};
 use crate::controller::{Command, Controller, ControllerError, ControllerGains, Hybrid, Mode};
 use crate::integrate::{IntegrateError, Integrator, Method, Tolerances};
 use crate::lqr_design::DesignConfiguration;
-use crate::state::{DELTA, N_STATES, QB, State, initial_state, joint_deflection};
+use crate::state::{DELTA, N_STATES, Q0, QB, State, initial_state, joint_deflection};
 use crate::{Inputs, Params, Robot};
 use std::fmt;
 
@@ -56,6 +60,8 @@ pub struct Scenario {
     pub disturbance: [f64; 3],
     /// The desired trajectory.
     pub reference: Reference,
+    /// How the master couples the FMUs.
+    pub coupling: Coupling,
 }
 
 impl Default for Scenario {
@@ -73,6 +79,7 @@ impl Default for Scenario {
             step: 1e-3,
             disturbance: [0.0; 3],
             reference: Reference::Paper,
+            coupling: Coupling::GaussSeidel,
         }
     }
 }
@@ -127,6 +134,8 @@ pub struct Sample {
     pub t: f64,
     /// The plant state at t_k.
     pub y: State,
+    /// The tracking error e = q − q_d at t_k (from the plant state).
+    pub e: nalgebra::Vector3<f64>,
     /// The controller's command and diagnostics at t_k.
     pub command: Command,
 }
@@ -163,7 +172,7 @@ impl Metrics {
     fn observe(&mut self, s: &Sample) {
         let up = |m: &mut f64, v: f64| *m = m.max(v.abs());
         if s.t >= LATE_START {
-            for (m, e) in self.late_e.iter_mut().zip(s.command.e.iter()) {
+            for (m, e) in self.late_e.iter_mut().zip(s.e.iter()) {
                 up(m, *e);
             }
         }
@@ -281,33 +290,41 @@ impl ClosedLoop {
         }
     }
 
-    /// Both fmi2DoSteps from t to t + h with the command held: the hybrid generator with
-    /// the measured state held at y (RK4, 1 ms substeps), the plant (Dormand–Prince, the
-    /// domain checked as the plant FMU does). Returns y(t + h), z(t + h).
-    pub fn advance(
+    /// The controller's fmi2DoStep from t to t + h: the hybrid generator integrated with
+    /// the measured state held at y (RK4, 1 ms substeps); z unchanged for the -NV laws.
+    pub fn advance_hybrid(
         &mut self,
         t: f64,
         h: f64,
         y: &State,
         z: &Hybrid,
-        command: &Command,
         reference: &Reference,
-    ) -> Result<(State, Hybrid), End> {
+    ) -> Result<Hybrid, End> {
         let ctl = &self.controller;
-        let mut z1 = *z;
-        if ctl.mode().suppresses_vibration() {
-            let rhs = |tt: f64, zz: &Hybrid| {
-                Ok::<_, std::convert::Infallible>(ctl.hybrid_derivative(y, &reference.at(tt), zz))
-            };
-            z1 = self
-                .hybrid
-                .advance(rhs, t, z, t + h)
-                .map_err(|e| End::Controller {
-                    t,
-                    message: format!("hybrid trajectory generator: {e}"),
-                })?
-                .0;
+        if !ctl.mode().suppresses_vibration() {
+            return Ok(*z);
         }
+        let rhs = |tt: f64, zz: &Hybrid| {
+            Ok::<_, std::convert::Infallible>(ctl.hybrid_derivative(y, &reference.at(tt), zz))
+        };
+        self.hybrid
+            .advance(rhs, t, z, t + h)
+            .map(|(z1, _)| z1)
+            .map_err(|e| End::Controller {
+                t,
+                message: format!("hybrid trajectory generator: {e}"),
+            })
+    }
+
+    /// The plant's fmi2DoStep from t to t + h with the command held (Dormand–Prince, the
+    /// domain checked as the plant FMU does).
+    pub fn advance_plant(
+        &mut self,
+        t: f64,
+        h: f64,
+        y: &State,
+        command: &Command,
+    ) -> Result<State, End> {
         let u = Inputs {
             tau0: command.tau0,
             tau_m: command.tau_m,
@@ -334,36 +351,130 @@ impl ClosedLoop {
         robot
             .check_domain(&y1)
             .map_err(|e| plant_end(format!("at t = {} s: {e}", t + h)))?;
-        Ok((y1, z1))
+        Ok(y1)
     }
+
+    /// Both fmi2DoSteps from t to t + h, the controller's measured state and the plant's
+    /// command being y and `command` (the Gauss–Seidel exchange): y(t + h), z(t + h).
+    pub fn advance(
+        &mut self,
+        t: f64,
+        h: f64,
+        y: &State,
+        z: &Hybrid,
+        command: &Command,
+        reference: &Reference,
+    ) -> Result<(State, Hybrid), End> {
+        let z1 = self.advance_hybrid(t, h, y, z, reference)?;
+        Ok((self.advance_plant(t, h, y, command)?, z1))
+    }
+}
+
+/// How the master couples the two FMUs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Coupling {
+    /// `tests/cosim.py`: at t_k read the plant, set the controller's inputs, read its
+    /// command, set the plant's inputs, then step both: no delay. The controller's inputs
+    /// hold the plant's initial state at exit-initialisation.
+    GaussSeidel,
+    /// Step both, then copy every output to the other's inputs (FMPy's SSP runner, ecos,
+    /// fmucontainer's default): the plant integrates [t_k, t_k+1] with the command the
+    /// controller computed from y(t_k−1) (`tests/test_ssp.py`).
+    Jacobi {
+        /// What the controller's inputs hold at exit-initialisation: the plant's initial
+        /// state (ecos), the controller's start values (FMPy's SSP runner: the contract's
+        /// start configuration) or zeros (fmucontainer with the controller listed first).
+        controller_start: State,
+        /// Every connector starts at 0 (FMPy's SSP runner): the plant's first step gets
+        /// zero torque and the controller's first step a zero state. Otherwise the
+        /// connectors start at the outputs after initialisation.
+        zero_connectors: bool,
+    },
 }
 
 impl Scenario {
     /// Runs the closed loop, calling `observe` at every communication point reached
-    /// (t_0 = 0 … t_N = duration, N = round(duration/step)), and returns how it ended.
-    /// Fails only if the controller cannot be designed.
+    /// (t_0 = 0 … t_N = duration, N = round(duration/step)) with the command applied over
+    /// the step from it, and returns how it ended. Fails only if the controller cannot be
+    /// designed. The hybrid state is re-anchored ([`Controller::anchored_hybrid`]) wherever
+    /// the controller evaluates its law or steps.
     pub fn simulate(&self, mut observe: impl FnMut(&Sample)) -> Result<End, ControllerError> {
         let mut cl = ClosedLoop::new(self)?;
         let h = self.step;
         let n = (self.duration / h).round() as usize;
+        let r = &self.reference;
+        let sample = |t: f64, y: State, command: Command| Sample {
+            t,
+            y,
+            e: y.fixed_rows::<3>(Q0) - r.at(t).q,
+            command,
+        };
         let mut y = self.initial;
-        let mut z: Hybrid = Controller::initial_hybrid(&y, &self.reference.at(0.0), true);
-        let mut clock = 0.0; // the controller FMU's time: t ← t + h after each step
-        for k in 0..=n {
-            let t = k as f64 * h; // the master's communication point
-            let command = match cl.command(t, &y, &z, &self.reference.at(clock)) {
-                Ok(c) => c,
-                Err(end) => return Ok(end),
-            };
-            observe(&Sample { t, y, command });
-            if k == n {
-                break;
+        let mut clock = 0.0; // the controller FMU's time: t_k + h after its step from t_k
+        match self.coupling {
+            Coupling::GaussSeidel => {
+                let mut z = Controller::initial_hybrid(&y, &r.at(0.0), true);
+                for k in 0..=n {
+                    let t = k as f64 * h; // the master's communication point
+                    z = cl.controller.anchored_hybrid(&y, &r.at(clock), &z);
+                    let command = match cl.command(t, &y, &z, &r.at(clock)) {
+                        Ok(c) => c,
+                        Err(end) => return Ok(end),
+                    };
+                    observe(&sample(t, y, command));
+                    if k == n {
+                        break;
+                    }
+                    (y, z) = match cl.advance(t, h, &y, &z, &command, r) {
+                        Ok(next) => next,
+                        Err(end) => return Ok(end),
+                    };
+                    clock = t + h;
+                }
             }
-            (y, z) = match cl.advance(t, h, &y, &z, &command, &self.reference) {
-                Ok(next) => next,
-                Err(end) => return Ok(end),
-            };
-            clock += h;
+            Coupling::Jacobi {
+                controller_start,
+                zero_connectors,
+            } => {
+                let mut y_in = controller_start; // the controller's inputs
+                let mut z = Controller::initial_hybrid(&y_in, &r.at(0.0), true);
+                let output = |cl: &ClosedLoop, t, y_in: &State, z: &Hybrid, clock| {
+                    let z = cl.controller.anchored_hybrid(y_in, &r.at(clock), z);
+                    cl.command(t, y_in, &z, &r.at(clock))
+                };
+                let mut command = match output(&cl, 0.0, &y_in, &z, clock) {
+                    Ok(c) => c,
+                    Err(end) => return Ok(end),
+                };
+                if zero_connectors {
+                    y_in = State::zeros();
+                    command = Command::default();
+                } else {
+                    y_in = y;
+                }
+                for k in 0..=n {
+                    let t = k as f64 * h;
+                    observe(&sample(t, y, command));
+                    if k == n {
+                        break;
+                    }
+                    z = cl.controller.anchored_hybrid(&y_in, &r.at(clock), &z);
+                    z = match cl.advance_hybrid(t, h, &y_in, &z, r) {
+                        Ok(z1) => z1,
+                        Err(end) => return Ok(end),
+                    };
+                    clock = t + h;
+                    let next = match output(&cl, t + h, &y_in, &z, clock) {
+                        Ok(c) => c,
+                        Err(end) => return Ok(end),
+                    };
+                    y = match cl.advance_plant(t, h, &y, &command) {
+                        Ok(y1) => y1,
+                        Err(end) => return Ok(end),
+                    };
+                    (y_in, command) = (y, next);
+                }
+            }
         }
         Ok(End::Completed)
     }

@@ -9,6 +9,12 @@
 //! flexrobot-robustness eig    [OPTIONS]          modes of the loop linearised at rest at --at
 //!
 //! --mode ifsm|ifsm-nv|ism|ism-nv    the law (default ifsm)
+//! --coupling C                      gauss-seidel (tests/cosim.py, default); jacobi (step, then
+//!                                   copy; connectors start at the outputs after initialisation,
+//!                                   the controller initialised on its start values); jacobi-zero
+//!                                   (every connector starts at 0: FMPy's SSP runner);
+//!                                   controller-first (initialised on zeros: fmucontainer with
+//!                                   the controller listed first)
 //! --set NAME=VALUE                  a gain by its FMU name (kc1, k1_0, qs_delta_dot, gamma1,
 //!                                   exp_m1, elastic_compensation, tau_max0, ...; kc, k1, k2,
 //!                                   tau_max set all channels) (repeatable)
@@ -31,7 +37,7 @@ use flexrobot::control::OddRatio;
 use flexrobot::controller::{ControllerGains, Mode};
 use flexrobot::linearisation::{LoopMode, closed_loop_modes};
 use flexrobot::params::{N_PARAMS, SPECS};
-use flexrobot::scenario::{Metrics, Sample, Scenario};
+use flexrobot::scenario::{Coupling, Metrics, Sample, Scenario};
 use flexrobot::uncertainty::{Spread, factors, scaled};
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -89,6 +95,7 @@ fn set_gain(g: &mut ControllerGains, name: &str, v: f64) -> Result<(), String> {
         "rf" => g.rf = v,
         "elastic_compensation" => g.elastic_compensation = v,
         "tau_max" => g.tau_max = [v; 3],
+        "reanchor" => g.reanchor = v,
         _ => {
             let indexed = |prefix: &str, n: usize| {
                 name.strip_prefix(prefix)
@@ -118,6 +125,21 @@ fn mode_of(s: &str) -> Result<Mode, String> {
         "ism" => Mode::Ism,
         "ism-nv" => Mode::IsmNv,
         _ => return Err(format!("unknown mode {s}")),
+    })
+}
+
+fn coupling_of(s: &str) -> Result<Coupling, String> {
+    let start = flexrobot::state::initial_state();
+    let jacobi = |controller_start, zero_connectors| Coupling::Jacobi {
+        controller_start,
+        zero_connectors,
+    };
+    Ok(match s {
+        "gauss-seidel" => Coupling::GaussSeidel,
+        "jacobi" => jacobi(start, false),
+        "jacobi-zero" => jacobi(start, true),
+        "controller-first" => jacobi(flexrobot::State::zeros(), false),
+        _ => return Err(format!("unknown coupling {s}")),
     })
 }
 
@@ -166,6 +188,10 @@ fn parse(args: &[String]) -> Result<Options, String> {
     };
     while let Some(a) = it.next() {
         match a.as_str() {
+            "--coupling" => {
+                let c = it.next().ok_or("--coupling needs a value")?;
+                o.scenario.coupling = coupling_of(c)?;
+            }
             "--mode" => o.scenario.mode = mode_of(it.next().ok_or("--mode needs a value")?)?,
             "--set" => {
                 let (k, v) = pair(it.next(), "--set")?;
