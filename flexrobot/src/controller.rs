@@ -6,11 +6,11 @@
 //! 1. slow model at the measured configuration: M0, n0 = C q̇ + c1 (Eq. (18));
 //! 2. reference: with vibration suppression (IFSM, ISM) the hybrid trajectory
 //!    q_h = q_d + e_h, q̈_h = q̈_d + ë_h, ë_h = F − K1 ė_h − K2 e_h (Eq. (36)) with the
-//!    virtual force F = −K_s q_s, q_s = [δ, e, δ̇, ė] (Eq. (41)–(42)); without (the -NV
+//!    virtual force F = −K_s q_s, q_s = \[δ, e, δ̇, ė\] (Eq. (41)–(42)); without (the -NV
 //!    laws) the desired trajectory itself (Eq. (25)–(29));
 //! 3. slow control τ_oj = M0 (q̈_ref + v) + n0 with v the sliding-mode error acceleration
 //!    on e_r = q − q_ref (fixed-time, Eq. (28)/(38); or conventional, ISM);
-//! 4. fast control τ_nf = −K_f [q_b, q̇_b, σ − K_m⁻¹τ_ns, σ̇] (Eq. (43)–(45)), zero for -NV;
+//! 4. fast control τ_nf = −K_f \[q_b, q̇_b, σ − K_m⁻¹τ_ns, σ̇\] (Eq. (43)–(45)), zero for -NV;
 //! 5. motor law τ_m = (I + K_c)(τ_ns + τ_nf) − K_c K_m σ (Eq. (12)–(13)), τ0 = τ_oj[0];
 //! 6. optional actuator limits |τ| ≤ τ_max per channel (off by default).
 
@@ -65,14 +65,14 @@ pub struct ControllerGains {
     pub qf: [f64; 4],
     /// R_f = rf·I2.
     pub rf: f64,
-    /// κ ∈ [0, 1]: the share of the links' elastic force −R12R22⁻¹K_δδ that n0
+    /// κ ∈ \[0, 1\]: the share of the links' elastic force −R12R22⁻¹K_δδ that n0
     /// compensates, n0 = h_q − R12R22⁻¹h_δ − κ R12R22⁻¹K_δδ. κ = 1 is the paper's c1
     /// (Eq. (18), (20)–(21)); κ < 1 keeps the compensation below the true force for a
     /// nominal K_δ that is too stiff (docs/CONTROLLER.md, "robust elastic compensation").
     pub elastic_compensation: f64,
-    /// Actuator limits: |τ0|, |τ_m1|, |τ_m2| are clamped to these [N·m] (∞: no limit).
+    /// Actuator limits: |τ0|, |τ_m1|, |τ_m2| are clamped to these \[N·m\] (∞: no limit).
     pub tau_max: [f64; 3],
-    /// Re-anchoring threshold [rad]: where some |e_r,i| = |q_i − q_h,i| exceeds it, the
+    /// Re-anchoring threshold \[rad\]: where some |e_r,i| = |q_i − q_h,i| exceeds it, the
     /// hybrid trajectory restarts on the measured state ([`Controller::anchored_hybrid`]);
     /// ∞: never after the start (the paper's generator).
     pub reanchor: f64,
@@ -203,7 +203,7 @@ pub struct Controller {
     kf: SMatrix<f64, 2, 6>,
 }
 
-/// The hybrid-trajectory state z = [e_h, ė_h] (Eq. (36)).
+/// The hybrid-trajectory state z = \[e_h, ė_h\] (Eq. (36)).
 pub type Hybrid = SVector<f64, 6>;
 
 impl Controller {
@@ -336,7 +336,7 @@ impl Controller {
         }
     }
 
-    /// Virtual force F = −K_s q_s, q_s = [δ, e, δ̇, ė] (Eq. (42)); zero for the -NV laws.
+    /// Virtual force F = −K_s q_s, q_s = \[δ, e, δ̇, ė\] (Eq. (42)); zero for the -NV laws.
     fn virtual_force(&self, y: &State, desired: &Desired) -> Vector3<f64> {
         if !self.mode.suppresses_vibration() {
             return Vector3::zeros();

@@ -5,7 +5,7 @@
 //!
 //! The equilibrium: the plant at rest at q (σ = 0, δ = 0, q_b = 0), q_d ≡ q, the hybrid
 //! state z = 0; every command is then zero, for any nominal model. The map
-//! w_k = [y_k, z_k] ↦ w_{k+1} (26 states) is differentiated by central differences with
+//! w_k = \[y_k, z_k\] ↦ w_{k+1} (26 states) is differentiated by central differences with
 //! the plant integrated by fixed-step RK4 (0.1 ms substeps: a smooth map of the state).
 //! Its eigenvalues μ are reported as continuous-time rates λ = ln(μ)/h (s⁻¹): Re λ > 0
 //! is a mode that grows.
@@ -34,7 +34,7 @@ pub const SCALE: [f64; N_DOF + 3] = [
 /// One eigenvalue of the linearised loop.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LoopMode {
-    /// Continuous-time rate λ = ln(μ)/h [s⁻¹] (Im λ ≥ 0 of a conjugate pair).
+    /// Continuous-time rate λ = ln(μ)/h \[s⁻¹\] (Im λ ≥ 0 of a conjugate pair).
     pub lambda: Complex<f64>,
     /// Share of each coordinate in the eigenvector's positions (total 1): q_b, q0, q1, q2,
     /// δ11 … δ22, the joint deflections σ1, σ2 (in place of q_m1, q_m2) and e_h0 … e_h2,
@@ -53,7 +53,7 @@ impl LoopMode {
         }
     }
 
-    /// Frequency |Im λ| [rad/s].
+    /// Frequency |Im λ| \[rad/s\].
     pub fn frequency(&self) -> f64 {
         self.lambda.im.abs()
     }
@@ -162,16 +162,57 @@ pub fn closed_loop_modes(
 mod tests {
     use super::*;
 
+    /// The slow modes (below 60 rad/s) of ISM (linear inside its boundary layer) with the
+    /// paper's law, linearised at rest with the links folded, q = (0, 0.3, −1) rad.
+    fn slow_modes(
+        nominal: crate::Params,
+        gains: crate::controller::ControllerGains,
+    ) -> Vec<LoopMode> {
+        let s = Scenario {
+            mode: crate::controller::Mode::Ism,
+            nominal,
+            gains,
+            ..Scenario::default()
+        };
+        closed_loop_modes(&s, [0.0, 0.3, -1.0], 1e-6)
+            .unwrap()
+            .into_iter()
+            .filter(|m| m.frequency() < 60.0)
+            .collect()
+    }
+
     #[test]
-    fn the_nominal_loop_is_stable_at_the_start_configuration_and_the_map_is_consistent() {
+    fn a_too_stiff_nominal_link_2_destabilises_a_slow_mode_that_the_robust_compensation_keeps_stable()
+     {
+        let paper = crate::controller::ControllerGains::paper_law();
+        let stiff = {
+            let mut p = crate::Params::default();
+            p.ei[1] *= 1.2;
+            p
+        };
+        let nominal = slow_modes(crate::Params::default(), paper);
+        assert!(
+            nominal.iter().all(|m| m.lambda.re < 0.0),
+            "{:?}",
+            nominal[0]
+        );
+        let worst = &slow_modes(stiff, paper)[0];
+        assert!(worst.lambda.re > 0.5, "{worst:?}");
+        assert!((worst.frequency() - 29.3).abs() < 1.0, "{worst:?}");
+        let joints = worst.shares[QM] + worst.shares[QM + 1];
+        assert!(joints > 0.5, "{worst:?}");
+        let robust = crate::controller::ControllerGains {
+            elastic_compensation: 0.8,
+            ..paper
+        };
+        let modes = slow_modes(stiff, robust);
+        assert!(modes.iter().all(|m| m.lambda.re < 0.0), "{:?}", modes[0]);
+    }
+
+    #[test]
+    fn the_rest_configuration_is_an_equilibrium_and_shares_are_normalised() {
         let s = Scenario::default();
         let q = DesignConfiguration::default().q;
-        let modes = closed_loop_modes(&s, q, 1e-6).unwrap();
-        assert!(modes.len() >= N_LOOP / 2);
-        for m in &modes {
-            assert!((m.shares.iter().sum::<f64>() - 1.0).abs() < 1e-9);
-        }
-        // The rest configuration is an equilibrium: the map returns it unchanged.
         let cl = ClosedLoop::new(&s)
             .unwrap()
             .with_plant_method(Method::Rk4 { h: 1e-4 });
@@ -181,5 +222,8 @@ mod tests {
             rest.iter().copied().chain(std::iter::repeat_n(0.0, 6)),
         );
         assert!((step_map(&cl, q, s.step, &w0) - &w0).norm() < 1e-15);
+        for m in closed_loop_modes(&s, q, 1e-6).unwrap() {
+            assert!((m.shares.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+        }
     }
 }

@@ -16,17 +16,17 @@ use crate::state::{COORDINATES, Q0, QM, State};
 use nalgebra::{DMatrix, SMatrix, SVector};
 
 /// The configuration at which both LQR gains are designed: the rigid angles
-/// q = [q0, q1, q2] with the base spring, the link modes, the joint deflections and all
+/// q = \[q0, q1, q2\] with the base spring, the link modes, the joint deflections and all
 /// rates at zero (the slow manifold, Eq. (17)). Only q1 and q2 change the design (the
 /// model is invariant under a rotation of the whole robot, so q0 does not).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DesignConfiguration {
-    /// q0, q1, q2 [rad].
+    /// q0, q1, q2 \[rad\].
     pub q: [f64; 3],
 }
 
 impl Default for DesignConfiguration {
-    /// The paper's (and the plant's) start configuration, Sec. 5: q = [0.5, 0.3, 0.9] rad.
+    /// The paper's (and the plant's) start configuration, Sec. 5: q = \[0.5, 0.3, 0.9\] rad.
     fn default() -> Self {
         Self {
             q: [0, 1, 2].map(|i| COORDINATES[Q0 + i].initial),

@@ -19,7 +19,7 @@
 //! ×1.2 (same discard at 6.777 s).
 //!
 //! The scores: "tracks" = every |e_i| < 0.0199 rad at every communication point of
-//! [5.6 s, end] (the paper's IFSM system convergence bound, `tests/reproduce.py`) and the
+//! \[5.6 s, end\] (the paper's IFSM system convergence bound, `tests/reproduce.py`) and the
 //! run reached its end; peaks of |q_b|, |σ_k|, |δ_kj| and |τ| over the whole run.
 
 use crate::control::{Desired, paper_trajectory};
@@ -30,11 +30,11 @@ use crate::state::{DELTA, N_STATES, Q0, QB, State, initial_state, joint_deflecti
 use crate::{Inputs, Params, Robot};
 use std::fmt;
 
-/// The paper's tracking level: "the error is 0.0199 rad" (Sec. 5) [rad].
+/// The paper's tracking level: "the error is 0.0199 rad" (Sec. 5) \[rad\].
 pub const TRACKING_THRESHOLD: f64 = 0.0199;
-/// Start of the tracking window: the paper's IFSM system convergence bound [s].
+/// Start of the tracking window: the paper's IFSM system convergence bound \[s\].
 pub const LATE_START: f64 = 5.6;
-/// The hybrid generator's RK4 substep, as in the controller FMU [s].
+/// The hybrid generator's RK4 substep, as in the controller FMU \[s\].
 pub const HYBRID_STEP: f64 = 1e-3;
 
 /// One closed-loop experiment.
@@ -52,11 +52,11 @@ pub struct Scenario {
     pub design: DesignConfiguration,
     /// The plant's initial state.
     pub initial: State,
-    /// Stop time [s].
+    /// Stop time \[s\].
     pub duration: f64,
-    /// Communication step (zero-order hold of the command) [s].
+    /// Communication step (zero-order hold of the command) \[s\].
     pub step: f64,
-    /// Constant disturbances d0, d1, d2 [N·m].
+    /// Constant disturbances d0, d1, d2 \[N·m\].
     pub disturbance: [f64; 3],
     /// The desired trajectory.
     pub reference: Reference,
@@ -92,7 +92,7 @@ pub enum End {
     /// The plant left its domain or its integration failed in the step from `t`
     /// (the plant FMU's fmi2Discard).
     Plant {
-        /// Start of the failed step [s].
+        /// Start of the failed step \[s\].
         t: f64,
         /// What happened.
         message: String,
@@ -100,7 +100,7 @@ pub enum End {
     /// The controller could not evaluate its law at `t` (singular nominal model,
     /// non-finite command or hybrid state; the controller FMU's fmi2Error/fmi2Discard).
     Controller {
-        /// Communication point [s].
+        /// Communication point \[s\].
         t: f64,
         /// What happened.
         message: String,
@@ -130,7 +130,7 @@ impl fmt::Display for End {
 /// One communication point: time, measured state and the command applied over the step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
-    /// t_k [s].
+    /// t_k \[s\].
     pub t: f64,
     /// The plant state at t_k.
     pub y: State,
@@ -145,15 +145,15 @@ pub struct Sample {
 pub struct Metrics {
     /// How it ended.
     pub end: End,
-    /// max |e_i| over t ≥ [`LATE_START`] [rad] (0 if the run ended before).
+    /// max |e_i| over t ≥ [`LATE_START`] \[rad\] (0 if the run ended before).
     pub late_e: [f64; 3],
-    /// max |q_b| [m].
+    /// max |q_b| \[m\].
     pub max_qb: f64,
-    /// max |σ_k| [rad].
+    /// max |σ_k| \[rad\].
     pub max_sigma: [f64; 2],
-    /// max |δ_kj| [m].
+    /// max |δ_kj| \[m\].
     pub max_delta: [f64; 4],
-    /// max |τ0|, |τ_m1|, |τ_m2| [N·m].
+    /// max |τ0|, |τ_m1|, |τ_m2| \[N·m\].
     pub max_tau: [f64; 3],
 }
 
@@ -194,7 +194,7 @@ impl Metrics {
         }
     }
 
-    /// The run completed and every |e_i| < [`TRACKING_THRESHOLD`] on [5.6 s, end].
+    /// The run completed and every |e_i| < [`TRACKING_THRESHOLD`] on \[5.6 s, end\].
     pub fn tracks(&self) -> bool {
         self.end == End::Completed && self.late_e.iter().all(|e| *e < TRACKING_THRESHOLD)
     }
@@ -378,7 +378,7 @@ pub enum Coupling {
     /// hold the plant's initial state at exit-initialisation.
     GaussSeidel,
     /// Step both, then copy every output to the other's inputs (FMPy's SSP runner, ecos,
-    /// fmucontainer's default): the plant integrates [t_k, t_k+1] with the command the
+    /// fmucontainer's default): the plant integrates \[t_k, t_k+1\] with the command the
     /// controller computed from y(t_k−1) (`tests/test_ssp.py`).
     Jacobi {
         /// What the controller's inputs hold at exit-initialisation: the plant's initial

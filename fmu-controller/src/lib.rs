@@ -336,7 +336,10 @@ mod tests {
 
     #[test]
     fn t_fixed_at_the_paper_gains() {
-        let mut c = IfsmController::default();
+        let mut c = IfsmController {
+            gains: gains_to_array(&ControllerGains::paper_law()),
+            ..IfsmController::default()
+        };
         assert!((c.get_real(vr::T_FIXED).unwrap() - 3.2958).abs() < 5e-5);
     }
 }
