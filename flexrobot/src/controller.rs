@@ -6,20 +6,22 @@
 //! 1. slow model at the measured configuration: M0, n0 = C q̇ + c1 (Eq. (18));
 //! 2. reference: with vibration suppression (IFSM, ISM) the hybrid trajectory
 //!    q_h = q_d + e_h, q̈_h = q̈_d + ë_h, ë_h = F − K1 ė_h − K2 e_h (Eq. (36)) with the
-//!    virtual force F = −K_s q_s, q_s = [δ, e, δ̇, ė] (Eq. (41)–(42)); without (the -NV
+//!    virtual force F = −K_s q_s, q_s = \[δ, e, δ̇, ė\] (Eq. (41)–(42)); without (the -NV
 //!    laws) the desired trajectory itself (Eq. (25)–(29));
 //! 3. slow control τ_oj = M0 (q̈_ref + v) + n0 with v the sliding-mode error acceleration
 //!    on e_r = q − q_ref (fixed-time, Eq. (28)/(38); or conventional, ISM);
-//! 4. fast control τ_nf = −K_f [q_b, q̇_b, σ − K_m⁻¹τ_ns, σ̇] (Eq. (43)–(45)), zero for -NV;
-//! 5. motor law τ_m = (I + K_c)(τ_ns + τ_nf) − K_c K_m σ (Eq. (12)–(13)), τ0 = τ_oj\[0\].
+//! 4. fast control τ_nf = −K_f \[q_b, q̇_b, σ − K_m⁻¹τ_ns, σ̇\] (Eq. (43)–(45)), zero for -NV;
+//! 5. motor law τ_m = (I + K_c)(τ_ns + τ_nf) − K_c K_m σ (Eq. (12)–(13)), τ0 = τ_oj\[0\];
+//! 6. optional actuator limits |τ| ≤ τ_max per channel (off by default).
 
-use crate::care::{CareError, lqr_gain};
-use crate::decomposition::{fast_subsystem, slow_subsystem, virtual_force_system};
+use crate::care::CareError;
+use crate::decomposition::slow_subsystem;
 use crate::dynamics::{Robot, split};
+use crate::lqr_design::{DesignConfiguration, LqrGains, design, diag};
 use crate::sliding_mode::{FixedTimeGains, GainError, SlidingGains, positive};
 use crate::state::{DELTA, N_DOF, Q0, QB, State, joint_deflection};
 use crate::trajectory::Desired;
-use nalgebra::{DMatrix, Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
 
 crate::choice! {
     /// Which law (the FMU's `mode`; the value is its Enumeration value, the name the
@@ -45,7 +47,8 @@ impl Mode {
     }
 }
 
-/// Everything the paper leaves open or gives, with the defaults of docs/CONTROLLER.md.
+/// Everything the paper leaves open or gives, with the defaults of docs/CONTROLLER.md
+/// ([`ControllerGains::default`]) and the paper's law ([`ControllerGains::paper_law`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControllerGains {
     /// Fixed-time sliding mode (paper Sec. 5 values).
@@ -67,10 +70,52 @@ pub struct ControllerGains {
     pub qf: [f64; 4],
     /// R_f = rf·I2.
     pub rf: f64,
+    /// κ ∈ \[0, 1\]: the share of the links' elastic force −R12R22⁻¹K_δδ that n0
+    /// compensates, n0 = h_q − R12R22⁻¹h_δ − κ R12R22⁻¹K_δδ. κ = 1 is the paper's c1
+    /// (Eq. (18), (20)–(21)); κ < 1 keeps the compensation below the true force for a
+    /// nominal K_δ that is too stiff (docs/CONTROLLER.md, "robust elastic compensation").
+    pub elastic_compensation: f64,
+    /// Actuator limits: |τ0|, |τ_m1|, |τ_m2| are clamped to these \[N·m\] (0: no limit).
+    pub tau_max: [f64; 3],
+    /// Re-anchoring threshold \[rad\]: where some |e_r,i| = |q_i − q_h,i| exceeds it, the
+    /// hybrid trajectory restarts on the measured state ([`Controller::anchored_hybrid`]);
+    /// 0: never after the start (the paper's generator).
+    pub reanchor: f64,
 }
 
 impl Default for ControllerGains {
+    /// The tuned defaults (docs/CONTROLLER.md, "defaults"): the robust elastic compensation
+    /// κ = 0.75, K1 = K2 = 2, Q_s = diag(5e3, 1, 1, 0.6), the fixed-time gains γ1 = 110,
+    /// β1 = 3, γ2 = 1.5, β2 = 6 (the paper's exponents), re-anchoring at 0.1 rad; K_c, Q_f,
+    /// R_s, R_f and ISM's gains as in [`ControllerGains::paper_law`]. At the nominal model
+    /// max|q_b| = 0.01435 m and |e| ≤ 0.0129 rad on 5.6–10 s; 96.7 % of 1000 nominal models
+    /// with lengths within ±2 % and the other 11 parameters within ±20 % track.
     fn default() -> Self {
+        Self {
+            fixed_time: FixedTimeGains {
+                gamma1: 110.0,
+                beta1: 3.0,
+                gamma2: 1.5,
+                beta2: 6.0,
+                ..FixedTimeGains::default()
+            },
+            k1: [2.0; 3],
+            k2: [2.0; 3],
+            qs: [5e3, 1.0, 1.0, 0.6],
+            elastic_compensation: 0.75,
+            reanchor: 0.1,
+            ..Self::paper_law()
+        }
+    }
+}
+
+impl ControllerGains {
+    /// The paper's law as first reproduced (docs/RESULTS.md): the printed fixed-time gains
+    /// (Sec. 5), the full compensation of c1 (κ = 1, Eq. (18)), no re-anchoring, no torque
+    /// limit, and our choices for what the paper leaves open: K_c = 10 I, K1 = K2 = 4 I,
+    /// Q_s = diag(1e4, 1, 1, 1), R_s = I, Q_f = diag(1e4, 1, 100, 1), R_f = I, ISM's λ = 1,
+    /// ε = 2 with a 0.02 rad/s boundary layer.
+    pub fn paper_law() -> Self {
         Self {
             fixed_time: FixedTimeGains::default(),
             sliding: SlidingGains {
@@ -85,6 +130,9 @@ impl Default for ControllerGains {
             rs: 1.0,
             qf: [1e4, 1.0, 1e2, 1.0],
             rf: 1.0,
+            elastic_compensation: 1.0,
+            tau_max: [0.0; 3],
+            reanchor: 0.0,
         }
     }
 }
@@ -103,8 +151,8 @@ pub enum ControllerError {
         /// The solver's reason.
         error: CareError,
     },
-    /// The nominal model is singular at the initial configuration.
-    #[error("the nominal model is singular at the initial configuration")]
+    /// The nominal model is singular at the design configuration.
+    #[error("the nominal model is singular at the design configuration")]
     Singular,
 }
 
@@ -134,62 +182,6 @@ impl Command {
     }
 }
 
-/// One LQR design problem: minimise ∫ xᵀQx + uᵀRu for ẋ = Ax + Bu.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LqrProblem {
-    /// "virtual force (slow)" (Eq. (41)–(42)) or "fast subsystem" (Eq. (19), (43)–(45)).
-    pub name: &'static str,
-    /// A.
-    pub a: DMatrix<f64>,
-    /// B.
-    pub b: DMatrix<f64>,
-    /// Q.
-    pub q: DMatrix<f64>,
-    /// R.
-    pub r: DMatrix<f64>,
-}
-
-fn dynamic<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> DMatrix<f64> {
-    DMatrix::from_column_slice(R, C, m.as_slice())
-}
-
-/// The two LQR problems of the design, on the nominal model at the measured state `y0`:
-/// the virtual-force system (A_s, B_s) with Q_s, R_s, and the fast subsystem (A_f, B_f)
-/// with Q_f, R_f. Public so that the Riccati solutions can be checked independently.
-pub fn lqr_problems(
-    nominal: &Robot,
-    gains: &ControllerGains,
-    y0: &State,
-) -> Result<[LqrProblem; 2], ControllerError> {
-    let (kc, k1, k2) = (diag(gains.kc), diag(gains.k1), diag(gains.k2));
-    let (x, xd) = split(y0);
-    let slow = slow_subsystem(nominal, &kc, &x, &xd).ok_or(ControllerError::Singular)?;
-    let (a_s, b_s) = virtual_force_system(&slow, &k1, &k2);
-    let q = gains.qs;
-    let q_s = diag([
-        q[0], q[0], q[0], q[0], q[1], q[1], q[1], q[2], q[2], q[2], q[2], q[3], q[3], q[3],
-    ]);
-    let (a_f, b_f) = fast_subsystem(nominal, &kc, &x).ok_or(ControllerError::Singular)?;
-    let q = gains.qf;
-    let q_f = diag([q[0], q[1], q[2], q[2], q[3], q[3]]);
-    Ok([
-        LqrProblem {
-            name: "virtual force (slow)",
-            a: dynamic(&a_s),
-            b: dynamic(&b_s),
-            q: dynamic(&q_s),
-            r: DMatrix::identity(3, 3) * gains.rs,
-        },
-        LqrProblem {
-            name: "fast subsystem",
-            a: dynamic(&a_f),
-            b: dynamic(&b_f),
-            q: dynamic(&q_f),
-            r: DMatrix::identity(2, 2) * gains.rf,
-        },
-    ])
-}
-
 /// A designed controller: nominal model, gains and the two LQR gains.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Controller {
@@ -205,21 +197,18 @@ pub struct Controller {
     kf: SMatrix<f64, 2, 6>,
 }
 
-/// The hybrid-trajectory state z = [e_h, ė_h] (Eq. (36)).
+/// The hybrid-trajectory state z = \[e_h, ė_h\] (Eq. (36)).
 pub type Hybrid = SVector<f64, 6>;
 
-fn diag<const N: usize>(v: [f64; N]) -> SMatrix<f64, N, N> {
-    SMatrix::from_diagonal(&SVector::from(v))
-}
-
 impl Controller {
-    /// Validates the gains and designs both LQR gains on the nominal model at the
-    /// measured initial state `y0` (the gains are then constant).
+    /// Validates the gains and designs both LQR gains on the nominal model at the design
+    /// configuration (`lqr_design`; the gains are then constant). The measured state
+    /// enters only through [`Controller::initial_hybrid`] and [`Controller::command`].
     pub fn new(
         mode: Mode,
         nominal: Robot,
         gains: ControllerGains,
-        y0: &State,
+        configuration: &DesignConfiguration,
     ) -> Result<Self, ControllerError> {
         gains.fixed_time.validate()?;
         gains.sliding.validate()?;
@@ -253,15 +242,28 @@ impl Controller {
         }
         positive("rs", gains.rs)?;
         positive("rf", gains.rf)?;
-        let [slow, fast] = lqr_problems(&nominal, &gains, y0)?;
-        let solve = |p: &LqrProblem| {
-            lqr_gain(&p.a, &p.b, &p.q, &p.r).map_err(|error| ControllerError::Lqr {
-                which: p.name,
-                error,
-            })
-        };
-        let ks = SMatrix::<f64, 3, 14>::from_iterator(solve(&slow)?.0.iter().copied());
-        let kf = SMatrix::<f64, 2, 6>::from_iterator(solve(&fast)?.0.iter().copied());
+        let kappa = gains.elastic_compensation;
+        if !(0.0..=1.0).contains(&kappa) {
+            return Err(GainError {
+                name: "elastic_compensation",
+                reason: format!("{kappa} must be in [0, 1]"),
+            }
+            .into());
+        }
+        let limits = gains
+            .tau_max
+            .iter()
+            .zip(["tau_max0", "tau_max_m1", "tau_max_m2"]);
+        for (v, name) in limits.chain([(&gains.reanchor, "reanchor")]) {
+            if !(v.is_finite() && *v >= 0.0) {
+                return Err(GainError {
+                    name,
+                    reason: format!("{v} must be finite and >= 0 (0: off)"),
+                }
+                .into());
+            }
+        }
+        let LqrGains { ks, kf } = design(&nominal, &gains, configuration)?;
         let (kc, k1, k2) = (diag(gains.kc), diag(gains.k1), diag(gains.k2));
         Ok(Self {
             mode,
@@ -273,6 +275,14 @@ impl Controller {
             ks,
             kf,
         })
+    }
+
+    /// The designed LQR gains K_s, K_f.
+    pub fn lqr_gains(&self) -> LqrGains {
+        LqrGains {
+            ks: self.ks,
+            kf: self.kf,
+        }
     }
 
     /// The law.
@@ -298,7 +308,30 @@ impl Controller {
         z
     }
 
-    /// Virtual force F = −K_s q_s, q_s = [δ, e, δ̇, ė] (Eq. (42)); zero for the -NV laws.
+    /// The hybrid state to evaluate the law with at a communication point: z itself, or,
+    /// if the measured configuration is further than [`ControllerGains::reanchor`] from the
+    /// hybrid trajectory in some coordinate (|q_i − q_h,i| > threshold), z restarted on the
+    /// measured state, e_h = e, ė_h = ė ([`Controller::initial_hybrid`]), so that e_r = 0.
+    ///
+    /// By construction e_r starts at 0 and the sliding law keeps it small (0.022 rad at
+    /// most in the paper scenario); a larger e_r means that the hybrid trajectory was started
+    /// on a state that is not the plant's: a master that fed zeros or stale start values
+    /// into the inputs at initialisation or for its first step (docs/CONTROLLER.md). The
+    /// -NV laws track q_d and have no hybrid state: z is returned unchanged.
+    pub fn anchored_hybrid(&self, y: &State, desired: &Desired, z: &Hybrid) -> Hybrid {
+        if !self.mode.suppresses_vibration() {
+            return *z;
+        }
+        let threshold = self.gains.reanchor;
+        let far = (0..3).any(|i| (y[Q0 + i] - desired.q[i] - z[i]).abs() > threshold);
+        if threshold > 0.0 && far {
+            Self::initial_hybrid(y, desired, true)
+        } else {
+            *z
+        }
+    }
+
+    /// Virtual force F = −K_s q_s, q_s = \[δ, e, δ̇, ė\] (Eq. (42)); zero for the -NV laws.
     fn virtual_force(&self, y: &State, desired: &Desired) -> Vector3<f64> {
         if !self.mode.suppresses_vibration() {
             return Vector3::zeros();
@@ -359,7 +392,8 @@ impl Controller {
             Mode::Ifsm | Mode::IfsmNv => self.gains.fixed_time.law(&er, &erd),
             Mode::Ism | Mode::IsmNv => self.gains.sliding.law(&er, &erd),
         };
-        let tau_oj = slow.m * (qdd_ref + v) + slow.n;
+        let n0 = slow.n - slow.elastic * (1.0 - self.gains.elastic_compensation);
+        let tau_oj = slow.m * (qdd_ref + v) + n0;
         let tau_ns = Vector2::new(tau_oj[1], tau_oj[2]);
         let p = self.nominal.params();
         let km = Matrix2::from_diagonal(&p.km.into());
@@ -381,9 +415,11 @@ impl Controller {
             Vector2::zeros()
         };
         let tau_m = (Matrix2::identity() + self.kc) * (tau_ns + tau_nf) - self.kc * km * sigma;
+        let limit = |v: f64, max: f64| if max > 0.0 { v.clamp(-max, max) } else { v };
+        let lim = &self.gains.tau_max;
         Some(Command {
-            tau0: tau_oj[0],
-            tau_m: [tau_m[0], tau_m[1]],
+            tau0: limit(tau_oj[0], lim[0]),
+            tau_m: [limit(tau_m[0], lim[1]), limit(tau_m[1], lim[2])],
             qd: desired.q,
             e: q - desired.q,
             qh: q_ref,

@@ -20,11 +20,15 @@ pub mod finite;
 pub mod generated;
 pub mod integrate;
 pub mod kinematics;
+pub mod linearisation;
+pub mod lqr_design;
 pub mod params;
+pub mod scenario;
 pub mod sliding_mode;
 pub mod state;
 pub mod trajectory;
 pub mod trig;
+pub mod uncertainty;
 
 pub use dynamics::{DynamicsError, Inputs, Robot};
 pub use params::{ParamError, Params};

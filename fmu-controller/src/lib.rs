@@ -10,6 +10,7 @@ pub mod variables;
 
 use flexrobot::controller::{Command, Controller, ControllerGains, Hybrid, Mode};
 use flexrobot::integrate::{Integrator, Method, Tolerances};
+use flexrobot::lqr_design::DesignConfiguration;
 use flexrobot::params::{N_PARAMS, SPECS};
 use flexrobot::state::initial_state;
 use flexrobot::trajectory::{Desired, paper_trajectory};
@@ -42,6 +43,8 @@ pub struct IfsmController {
     /// The controller's model of the plant's parameters, in `SPECS` order.
     nominal: [f64; N_PARAMS],
     gains: ControllerGains,
+    /// Where both LQR gains are designed (parameters `design_q0..2`), never the inputs.
+    design: DesignConfiguration,
     mode: Mode,
     trajectory: Trajectory,
     eh_from_state: bool,
@@ -49,11 +52,8 @@ pub struct IfsmController {
     time: f64,
     /// Hybrid generator state [e_h, ė_h].
     z: Hybrid,
-    /// Designed at exit-initialisation, from the parameters and this measured state.
+    /// Designed at exit-initialisation from the parameters (a function of them only).
     controller: Option<Controller>,
-    /// The measured state the controller was designed at (kept so that a serialised
-    /// FMU state re-designs exactly the same gains).
-    y_design: State,
     /// The command for the current inputs, time and hybrid state (cleared by every
     /// change), so that reading n outputs evaluates the law once.
     cached: Option<Command>,
@@ -66,13 +66,13 @@ impl Default for IfsmController {
             reference: Desired::default(),
             nominal: SPECS.map(|s| s.default),
             gains: ControllerGains::default(),
+            design: DesignConfiguration::default(),
             mode: Mode::Ifsm,
             trajectory: Trajectory::Paper,
             eh_from_state: true,
             time: 0.0,
             z: Hybrid::zeros(),
             controller: None,
-            y_design: initial_state(),
             cached: None,
         }
     }
@@ -86,25 +86,33 @@ impl IfsmController {
         }
     }
 
-    /// Designs the controller from the parameters and the measured state, naming the
-    /// first invalid parameter.
-    fn design(&self, y: &State) -> ModelResult<Controller> {
+    /// Designs the controller from the parameters (at the design configuration, whatever
+    /// the inputs hold), naming the first invalid parameter.
+    fn design(&self) -> ModelResult<Controller> {
         let nominal = Robot::new(Params::from_array(self.nominal)).map_err(|e| {
             ModelError::error(format!(
                 "invalid nominal_{} = {}: it must be finite and > 0",
                 e.name, e.value
             ))
         })?;
-        Controller::new(self.mode, nominal, self.gains, y)
+        self.design
+            .validate()
+            .map_err(|e| ModelError::error(e.to_string()))?;
+        Controller::new(self.mode, nominal, self.gains, &self.design)
             .map_err(|e| ModelError::error(e.to_string()))
     }
 
+    /// The hybrid state at the current time for the current inputs: before the design,
+    /// started on the measured state (or on q_d); after it, the integrated one, restarted on
+    /// the measured state where the plant is further than `reanchor` from it
+    /// ([`Controller::anchored_hybrid`]; only when the trajectory starts on the measured
+    /// state, `eh_from_state`).
     fn z_now(&self) -> Hybrid {
-        match self.controller {
+        let desired = self.desired(self.time);
+        match &self.controller {
+            Some(c) if self.eh_from_state => c.anchored_hybrid(&self.y, &desired, &self.z),
             Some(_) => self.z,
-            None => {
-                Controller::initial_hybrid(&self.y, &self.desired(self.time), self.eh_from_state)
-            }
+            None => Controller::initial_hybrid(&self.y, &desired, self.eh_from_state),
         }
     }
 
@@ -125,7 +133,7 @@ impl IfsmController {
         let c = match &self.controller {
             Some(c) => c,
             None => {
-                designed = self.design(&self.y)?;
+                designed = self.design()?;
                 &designed
             }
         };
@@ -163,8 +171,7 @@ impl Model for IfsmController {
 
     fn exit_initialization(&mut self) -> ModelResult {
         self.cached = None;
-        let c = self.design(&self.y)?;
-        self.y_design = self.y;
+        let c = self.design()?;
         self.z = Controller::initial_hybrid(&self.y, &self.desired(self.time), self.eh_from_state);
         self.controller = Some(c);
         Ok(())
@@ -172,6 +179,8 @@ impl Model for IfsmController {
 
     fn do_step(&mut self, t: f64, h: f64) -> ModelResult {
         self.cached = None;
+        // The step starts where the outputs at t were computed from (re-anchored if so).
+        let z0 = self.z_now();
         let c = self
             .controller
             .as_ref()
@@ -184,7 +193,7 @@ impl Model for IfsmController {
             let mut rk4: Integrator<6> =
                 Integrator::new(Method::Rk4 { h: HYBRID_STEP }, Tolerances::default())
                     .map_err(|e| ModelError::error(e.to_string()))?;
-            let (z1, _) = rk4.advance(rhs, t, &self.z, t + h).map_err(|e| {
+            let (z1, _) = rk4.advance(rhs, t, &z0, t + h).map_err(|e| {
                 ModelError::discard(format!("hybrid trajectory generator at t = {t} s: {e}"))
             })?;
             self.z = z1;
@@ -197,17 +206,15 @@ impl Model for IfsmController {
         w.f64(self.time);
         w.f64s(self.z.as_slice());
         w.bool(self.controller.is_some());
-        w.f64s(self.y_design.as_slice());
     }
 
     fn load_internal(&mut self, r: &mut Reader) -> ModelResult {
         self.time = r.f64()?;
         r.f64s(self.z.as_mut_slice())?;
         let designed = r.bool()?;
-        r.f64s(self.y_design.as_mut_slice())?;
         if designed {
-            // The design is a deterministic function of the parameters and y_design.
-            self.controller = Some(self.design(&self.y_design)?);
+            // The design is a deterministic function of the parameters.
+            self.controller = Some(self.design()?);
         }
         Ok(())
     }
@@ -225,11 +232,19 @@ mod tests {
     }
 
     #[test]
-    fn t_fixed_at_the_paper_gains() {
+    fn t_fixed_follows_the_gains_as_set() {
+        let table = IfsmController::table();
+        let vr = |name| IfsmController::info().vr(name).unwrap();
         let mut c = IfsmController::default();
-        let vr = IfsmController::info().vr("T_fixed").unwrap();
-        let t_fixed = IfsmController::table().get_real(&mut c, vr).unwrap();
-        assert!((t_fixed - 3.2958).abs() < 5e-5);
+        // The tuned defaults (gamma1 110, beta1 3, gamma2 1.5, beta2 6): Eq. (35) gives 3.939 s.
+        let t_fixed = table.get_real(&mut c, vr("T_fixed")).unwrap();
+        assert!((t_fixed - 3.9390).abs() < 5e-4, "{t_fixed}");
+        // The paper's printed gains: 3.2958 s.
+        for (name, v) in [("gamma1", 40.0), ("beta1", 3.0), ("gamma2", 3.0), ("beta2", 5.0)] {
+            table.set_real(&mut c, vr(name), v).unwrap();
+        }
+        let t_fixed = table.get_real(&mut c, vr("T_fixed")).unwrap();
+        assert!((t_fixed - 3.2958).abs() < 5e-5, "{t_fixed}");
     }
 
     #[test]

@@ -25,6 +25,13 @@ const EXPONENT: &str = "positive odd integer of the fixed-time exponents a1 = m1
 p1/q1, a3 = m2/n2, a4 = p2/q2";
 const EH_FROM_STATE: &str = "start the hybrid trajectory on the measured state (e_h(0) = \
 e(0)); false: on q_d (e_h(0) = 0)";
+const ELASTIC_COMPENSATION: &str = "share kappa in [0, 1] of the links' elastic force \
+-R12 R22^-1 K_delta delta compensated in n0 (1: the paper's c1, Eq. (18); docs/CONTROLLER.md)";
+const REANCHOR: &str = "the hybrid trajectory restarts on the measured state where some |q_i - \
+q_h,i| exceeds this (0: never), so that a master's start-up values do not stay in it";
+const TAU_MAX: &str = "actuator limit: the torque is clamped to +-tau_max (0: no limit)";
+const DESIGN: &str = "configuration (q0, q1, q2; everything else at rest) at which both LQR \
+gains are designed, Eq. (41), (19); by default the plant's start configuration";
 const QH: &str = "reference of the sliding mode: hybrid trajectory q_h (q_d for the -NV laws)";
 
 /// The torque outputs: (name, description).
@@ -219,6 +226,22 @@ fn gains(t: &mut TableBuilder<IfsmController>) {
     t.real(
         gain("rf", "", "fast LQR weight R_f = rf I"),
         stored!(|c, _| c.gains.rf),
+    );
+    t.real(
+        gain("elastic_compensation", "", ELASTIC_COMPENSATION),
+        stored!(|c, _| c.gains.elastic_compensation),
+    );
+    t.real(
+        gain("reanchor", "rad", REANCHOR),
+        stored!(|c, _| c.gains.reanchor),
+    );
+    t.reals(
+        ["tau_max0", "tau_max_m1", "tau_max_m2"].map(|n| gain(n, "N.m", TAU_MAX)),
+        stored!(|c, i| c.gains.tau_max[i]),
+    );
+    t.reals(
+        ["design_q0", "design_q1", "design_q2"].map(|n| gain(n, "rad", DESIGN)),
+        stored!(|c, i| c.design.q[i]),
     );
 }
 
