@@ -41,7 +41,10 @@ fn the_default_configuration_gives_todays_design() {
     // care::lqr_gain, its default gains = `paper_law`) to 1e-12: the generated
     // dynamics of the performance work changed the last bits of D and h.
     for (now, then) in [(g.ks[(0, 0)], KS00), (g.kf[(0, 0)], KF00)] {
-        assert!((now - then).abs() <= 1e-12 * then.abs(), "{now:?} vs {then:?}");
+        assert!(
+            (now - then).abs() <= 1e-12 * then.abs(),
+            "{now:?} vs {then:?}"
+        );
     }
 }
 

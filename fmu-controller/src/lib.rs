@@ -240,7 +240,12 @@ mod tests {
         let t_fixed = table.get_real(&mut c, vr("T_fixed")).unwrap();
         assert!((t_fixed - 3.9390).abs() < 5e-4, "{t_fixed}");
         // The paper's printed gains: 3.2958 s.
-        for (name, v) in [("gamma1", 40.0), ("beta1", 3.0), ("gamma2", 3.0), ("beta2", 5.0)] {
+        for (name, v) in [
+            ("gamma1", 40.0),
+            ("beta1", 3.0),
+            ("gamma2", 3.0),
+            ("beta2", 5.0),
+        ] {
             table.set_real(&mut c, vr(name), v).unwrap();
         }
         let t_fixed = table.get_real(&mut c, vr("T_fixed")).unwrap();
