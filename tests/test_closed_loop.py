@@ -18,6 +18,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 from spacerobot.cosim import Master
 from spacerobot.plant import STATES
+from spacerobot.reproduce import PAPER_LAW
 
 THRESHOLD = 0.0199  # rad, the paper's tracking level
 LATE = 5.6  # s, the paper's IFSM system convergence time
@@ -111,9 +112,11 @@ def test_controller_is_direct_feedthrough(controller_fmu):
     s.freeInstance()
 
 
-def test_t_fixed_at_the_paper_gains_and_with_beta2_3(master):
-    """Eq. (35) gives 3.2958 s at the printed gains; the paper prints 3.8958 s, which is beta2 = 3."""
-    for gains, expected in (({}, 3.2958), ({"beta2": 3.0}, 3.8958)):
+def test_t_fixed_at_the_defaults_the_paper_gains_and_with_beta2_3(master):
+    """Eq. (35): 3.9394 s at the tuned defaults (gamma1 110, beta1 3, gamma2 1.5, beta2 6);
+    3.2958 s at the printed gains; the paper prints 3.8958 s, which is beta2 = 3."""
+    paper = {k: PAPER_LAW[k] for k in ("gamma1", "beta1", "gamma2", "beta2")}
+    for gains, expected in (({}, 3.9394), (paper, 3.2958), ({**paper, "beta2": 3.0}, 3.8958)):
         r = master.run(stop_time=1e-3, step=1e-3, start_values={"controller": gains}, record=["T_fixed"])
         assert r.outcome.ok, r.outcome
         assert abs(r["T_fixed"][0] - expected) <= 5e-5, (gains, r["T_fixed"][0])
@@ -226,18 +229,15 @@ def test_master_reports_a_user_bound(master):
 # ------------------------------------------------------------------ the paper's scenarios
 
 
-def test_ifsm_tracks_and_bounds_the_base_vibration(master):
-    """IFSM: |e_i| < 0.0199 rad for t >= 5.6 s (the paper's claim) and |q_b| <= 0.016 m.
-
-    The paper claims |q_b| <= 0.015 m; the FMUs give 0.0158 m (the Rust prototype too),
-    so 0.015 m is not reproduced (docs/RESULTS.md) and 0.016 m is asserted.
-    """
+def test_ifsm_at_its_defaults_meets_the_papers_bounds(master):
+    """IFSM at the defaults: |e_i| < 0.0199 rad for t >= 5.6 s and |q_b| <= 0.015 m, the
+    paper's claims (measured: 0.0129 / 0.0033 / 0.0031 rad, 0.01435 m; docs/RESULTS.md)."""
     r = run(master, mode=1)
     assert r.outcome.ok, r.outcome
     assert r.time[-1] == pytest.approx(10.0) and len(r.time) == 10001
-    assert max(late_error(r)) < THRESHOLD, late_error(r)
+    assert max(late_error(r)) < 0.9 * THRESHOLD, late_error(r)
     qb = float(np.max(np.abs(r["q_b"])))
-    assert 0.010 < qb <= 0.016, qb  # > 10 mm: the base really vibrates, the check is not vacuous
+    assert 0.010 < qb <= 0.015, qb  # > 10 mm: the base really vibrates, the check is not vacuous
     # The diagnostics are what they say: q_d is the paper's trajectory, e = q - q_d.
     t = r.time
     assert np.max(np.abs(r["qd0"] - (np.cos(np.pi * t / 5) - 1))) < 1e-12
@@ -245,7 +245,74 @@ def test_ifsm_tracks_and_bounds_the_base_vibration(master):
     for i in range(3):
         assert np.max(np.abs(r[f"e{i}"] - (r[f"q{i}"] - r[f"qd{i}"]))) < 1e-12
     assert abs(r["e0"][0] - 0.5) < 1e-12  # starts at the paper's initial configuration
-    assert 100 < max(abs(r[n][0]) for n in ["tau0", "tau_m1", "tau_m2"]) < 200  # N.m: moderate initial torque (≈ 144)
+    assert 50 < max(abs(r[n][0]) for n in ["tau0", "tau_m1", "tau_m2"]) < 200  # N.m: moderate initial torque (≈ 97)
+
+
+def test_the_papers_law_stays_available(master):
+    """The paper's law (kappa = 1: the full c1 of Eq. (18), the printed fixed-time gains, no
+    re-anchoring; PAPER_LAW) reproduces the first results: it tracks, with |q_b| 0.0158 m
+    above the paper's 0.015 m, and fails with a nominal EI2 20 % stiffer, where the defaults
+    track (test below)."""
+    r = run(master, mode=1, **PAPER_LAW)
+    assert r.outcome.ok, r.outcome
+    assert max(late_error(r)) < THRESHOLD, late_error(r)
+    assert float(np.max(np.abs(r["q_b"]))) == pytest.approx(0.0158, abs=5e-5)
+    assert not run(master, mode=1, **PAPER_LAW, nominal_EI2=120.0).outcome.ok
+
+
+def jacobi_loop(plant_fmu, controller_fmu, connectors, **controller):
+    """A Jacobi master in plain FMPy: both FMUs initialised, the controller's state inputs
+    holding `connectors` ("start": its own start values, the plant's start configuration;
+    "zero": all 0, as FMPy's SSP runner and the controller-first fmucontainer hold them);
+    then per step both doStep and afterwards the outputs are copied to the inputs. 10 s at
+    1 ms; returns (late error, peak |torque|, outcome ok)."""
+    from fmpy.fmi1 import FMICallException
+    from spacerobot.plant import Slave
+
+    taus = ["tau0", "tau_m1", "tau_m2"]
+    p, c = Slave(plant_fmu, "p").init(), Slave(controller_fmu, "c")
+    for name, value in controller.items():
+        c.fmu.setReal([c.vr[name]], [value])
+    c.fmu.setupExperiment(startTime=0.0)
+    c.fmu.enterInitializationMode()
+    if connectors == "zero":
+        c.set(dict.fromkeys(STATES, 0.0))
+    c.fmu.exitInitializationMode()
+    u, late, peak, ok = c.get(taus), 0.0, 0.0, True
+    try:
+        for k in range(10_000):
+            t = k * 1e-3
+            p.set(dict(zip(taus, u)))
+            p.fmu.doStep(t, 1e-3)
+            c.fmu.doStep(t, 1e-3)
+            y = p.get(STATES)
+            c.set(dict(zip(STATES, y)))
+            u = c.get(taus)
+            peak = max(peak, float(np.max(np.abs(u))))
+            if t + 1e-3 >= LATE - 1e-9:
+                late = max(late, float(np.max(np.abs(c.get(["e0", "e1", "e2"])))))
+    except FMICallException:
+        ok = False
+    finally:
+        p.free()
+        c.free()
+    return late, peak, ok
+
+
+@pytest.mark.parametrize("connectors", ["start", "zero"])
+def test_a_jacobi_master_tracks_whatever_the_connectors_start_at(plant_fmu, controller_fmu, connectors):
+    """Initialised on its start values or on zeros (the LQR designs use the design
+    configuration, design_q0..2, not the inputs), stepped and then copied (a one-step delay),
+    the loop tracks with moderate torques (measured: late error 0.0129 rad both, peak 87 and
+    101 N.m): the hybrid trajectory is re-anchored on the plant's state where the start-up
+    values put it off (docs/CONTROLLER.md). Without re-anchoring (reanchor = 0) the
+    zero-connector start drives the torques to 1.8e5 N.m and link 2 out of the beam model
+    at 0.61 s."""
+    late, peak, ok = jacobi_loop(plant_fmu, controller_fmu, connectors)
+    assert ok and late < THRESHOLD and peak < 200.0, (late, peak, ok)
+    if connectors == "zero":
+        late, peak, ok = jacobi_loop(plant_fmu, controller_fmu, connectors, reanchor=0.0)
+        assert not ok or peak > 1e4, (late, peak, ok)
 
 
 def paper_reference(t):
@@ -317,15 +384,12 @@ def test_ifsm_tracks_with_model_uncertainty(master, nominal):
     assert max(late_error(r)) < THRESHOLD, late_error(r)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="a controller model with EI2 20 % stiffer than the plant's diverges "
-    "at t ≈ 6.7-6.8 s (docs/RESULTS.md): remove this mark when fixed",
-)
 @pytest.mark.parametrize(
     "nominal", [{"nominal_EI1": 120.0, "nominal_EI2": 120.0}, {"nominal_EI2": 120.0}], ids=["EIx1.2", "EI2x1.2"]
 )
 def test_ifsm_tracks_with_a_stiffer_nominal_link_2(master, nominal):
+    """Diverged with the paper's full c1 (kappa = 1, docs/RESULTS.md: over-compensation of
+    the modal stiffness); tracks with the robust elastic compensation of the defaults."""
     r = run(master, mode=1, **nominal)
     assert r.outcome.ok, r.outcome
     assert max(late_error(r)) < THRESHOLD, late_error(r)

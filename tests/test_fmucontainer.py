@@ -66,11 +66,10 @@ import fmu_manipulation_toolbox
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
-from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 from fmu_manipulation_toolbox.assembly import Assembly
-from spacerobot.cosim import Master, _Logger, wiring
+from spacerobot.cosim import Master, wiring
 
 STEP = 1e-3  # s: the paper's communication step, the container's internal step
 STOP = 10.0  # s: the paper's scenario
@@ -153,7 +152,7 @@ def _slave(path, name):
     return md, fmu
 
 
-def emulate(plant, controller, scheme, stop=STOP, h=STEP, controller_ints=None, controller_init_inputs=None):
+def emulate(plant, controller, scheme, stop=STOP, h=STEP, controller_ints=None):
     """The container's coupling in a plain FMPy loop on the bare FMUs.
 
     scheme "jacobi" (the container's default): per step, set both FMUs' inputs from the buffers
@@ -161,7 +160,7 @@ def emulate(plant, controller, scheme, stop=STOP, h=STEP, controller_ints=None, 
     scheme "gauss_seidel" (`sequential`, plant first): plant gets the torques, steps, its outputs
     go to the controller, which steps; then the torques are read.
     Initialisation as the container's (plant first): the controller's inputs get the plant's
-    initial outputs (or `controller_init_inputs`) before both exit initialisation.
+    initial outputs before both exit initialisation.
     Records q at t_k, and the torques and qd the controller outputs at t_k."""
     mp, p = _slave(plant, "plant")
     mc, c = _slave(controller, "controller")
@@ -179,7 +178,7 @@ def emulate(plant, controller, scheme, stop=STOP, h=STEP, controller_ints=None, 
             f.setupExperiment(startTime=0.0)
             f.enterInitializationMode()
         x = p.getReal(x_src)
-        c.setReal(x_dst, controller_init_inputs if controller_init_inputs is not None else x)
+        c.setReal(x_dst, x)
         for f in (p, c):
             f.exitInitializationMode()
         u = c.getReal(u_src)
@@ -350,41 +349,22 @@ def test_sequential_container_is_gauss_seidel(work, local, master_run):
     seq = build(work, description(*local, "LoopSeq.fmu", sequential=True))
     r = simulate(seq)
     assert max_diff(r, emulate(*local, "gauss_seidel"), RECORD) <= 1e-12
-    assert max_diff(r, master_run) < 5e-4
+    assert max_diff(r, parallel_run, RECORD) <= 1e-12
     assert late_error(r) < THRESHOLD
 
 
-def test_controller_first_fails_initialisation(work, local):
-    """Controller listed first: the loop is cut before it and it is initialised on the zero link
-    buffers: its LQR design fails in fmi2ExitInitializationMode, as the bare controller fed zeros.
-
-    The container is driven by hand with cosim's logger (a module-level callback): passing
-    `logger=` to simulate_fmu would leave FMPy's process-wide logger proxy pointing at a freed
-    callback after the call, and the next FMU that logs would crash the process."""
-    bad = build(work, description(*local, "LoopCtrlFirst.fmu", order=("controller", "plant")))
-    md = read_model_description(str(bad))
-    fmu = FMU2Slave(
-        guid=md.guid,
-        unzipDirectory=extract(str(bad)),
-        modelIdentifier=md.coSimulation.modelIdentifier,
-        instanceName="ctrl_first",
-    )
-    log = _Logger()
-    try:
-        fmu.instantiate(callbacks=log.callbacks)
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-        with pytest.raises(FMICallException, match="fmi2ExitInitializationMode"):
-            fmu.exitInitializationMode()
-        fmu.freeInstance()
-    finally:
-        log.close()
-    errors = [line.message for line in log.lines if line.status == "error"]
-    assert any("IfsmController.fmu" in m and "LQR design failed" in m and "not stabilisable" in m for m in errors), (
-        errors
-    )
-    with pytest.raises(FMICallException, match="fmi2ExitInitializationMode"):
-        emulate(*local, "jacobi", stop=0.01, controller_init_inputs=[0.0] * 20)
+def test_controller_first_runs_and_tracks(work, local, parallel_run):
+    """Controller listed first: the loop is cut before it and the container initialises it on
+    the zero link buffers (the inputs hold zeros at fmi2ExitInitializationMode). The LQR
+    designs use the design configuration, not the inputs, so initialisation succeeds; the
+    hybrid trajectory started on the zero state is re-anchored on the plant's state at the
+    first evaluation that sees it (docs/CONTROLLER.md): the run is the plant-first
+    container's, bit for bit (6.6e-4 rad from our master: the one-step delay)."""
+    first = build(work, description(*local, "LoopCtrlFirst.fmu", order=("controller", "plant")))
+    r = simulate(first)
+    assert late_error(r) < THRESHOLD, late_error(r)
+    assert max(float(np.max(np.abs(r[n]))) for n in TAU) < 200.0  # N.m: no start-up kick
+    assert max_diff(r, parallel_run, RECORD) <= 1e-12
 
 
 def test_controller_mode_through_the_container(local, parallel, parallel_run, plant_fmu, controller_fmu):

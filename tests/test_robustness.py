@@ -192,7 +192,8 @@ def run_child(snippet, **values):
 
 
 def test_diverging_closed_loop_is_discarded_by_the_plant_naming_the_variable(master, capsys):
-    """IFSM_NV (no vibration suppression) drives link 2 out of the beam model's domain."""
+    """IFSM_NV (no vibration suppression) drives a link mode out of the beam model's domain
+    (delta12 at 0.148 s at the tuned gains; delta21 at 0.19 s at the paper's)."""
     loop = Loop(master, controller_start={"mode": 2}).init(stop_time=10.0)
     rows = []
     with pytest.raises(FMICallException) as e:
@@ -208,7 +209,8 @@ def test_diverging_closed_loop_is_discarded_by_the_plant_naming_the_variable(mas
     assert 0 < k_fail < 10_000
     assert len(lines) == 1 and "fmi2DoStep" in lines[0]
     variable = master.models["plant"].variable_in(lines[0])
-    assert variable == "delta21", lines[0]
+    assert variable in ("delta11", "delta12", "delta21", "delta22"), lines[0]
+    assert f"{variable} = " in lines[0] and "exceeds the link length" in lines[0]
     assert loop.p.fmu.getBooleanStatus(fmi2Terminated)
     # Every output of both FMUs returned up to the failing step is finite, and after the failed step
     # the plant still returns the last valid values (those of the communication point it started from).

@@ -14,25 +14,26 @@ What is compared, and why the tolerances are what they are:
   first and copy outputs to inputs afterwards (FMPy: fmpy/ssp/simulation.py, simulate_ssp;
   ecos: simulation::step, a Jacobi scheme), so the plant integrates [t_k, t_k+1] with
   the torque the controller computed from the state at t_k-1: a one-step (1 ms) delay of
-  the measurement. FMPy in addition starts every connector at 0.0, so its controller's
-  first step sees an all-zero plant state (tau0 = 8864 N.m instead of -101.8 N.m) and
-  the plant's first step gets zero torque; ecos transfers the initial outputs during
-  initialisation and has no such start-up glitch.
+  the measurement. FMPy in addition starts every connector at 0.0, so its controller is
+  initialised, and takes its first step, on an all-zero plant state, and the plant's first
+  step gets zero torque; ecos transfers the initial outputs during initialisation. The
+  controller copes with the zeros (its LQR designs use the design configuration, not the
+  inputs, and its hybrid trajectory is re-anchored on the plant's state as soon as it sees
+  it: docs/CONTROLLER.md), so both differ from our master by the delay alone.
 
   To show that the difference to our master IS that coupling, `jacobi()` below repeats
   it in a plain FMPy loop (start from zeros like FMPy, or from the initial outputs like
   ecos). FMPy's SSP run and ecos (from the .ssp and from a structure built in code) each
   reproduce their emulation to 1e-12 rad (measured: 0, i.e. bit for bit).
 
-- Against our master (paper scenario: IFSM, 1 ms, 10 s), measured with the FMUs of this
-  commit: max |q_i - q_i,master| over 0-10 s is 5.0e-3 / 1.1e-2 / 6.3e-2 rad (q0/q1/q2)
-  for FMPy (dominated by the start-up glitch, largest at 0.07-0.3 s) and 6.6e-4 /
-  6.2e-4 / 1.3e-3 rad for ecos (the delay alone). Tolerance: 3x the measured value
+- Against our master (paper scenario: IFSM, 1 ms, 10 s): max |q_i - q_i,master| over
+  0-10 s is 5.5e-4 / 6.2e-4 / 6.6e-4 rad (q0/q1/q2) for FMPy, within the 6.6e-4 / 6.2e-4 /
+  1.3e-3 rad first measured for ecos (the delay alone; with the paper's law FMPy's
+  zero start made it 5.0e-3 / 1.1e-2 / 6.3e-2 rad). Tolerance: 3x the ecos figure
   (DELAY_TOLERANCE). Physically the measure is the paper's tracking level: both SSP
   loops still track, max |q_i - q_d,i| for t >= 5.6 s stays below 0.0199 rad (measured
-  FMPy 0.0140 / 0.0043 / 0.0079, ecos 0.0140 / 0.0043 / 0.0079, master 0.0144 / 0.0040 /
-  0.0076 rad), and the late error differs from the master's by at most 6e-4 rad (bound
-  2e-3 rad).
+  FMPy 0.0125 / 0.0035 / 0.0032, master 0.0129 / 0.0033 / 0.0030 rad), and the late error
+  differs from the master's by at most LATE_TOLERANCE.
 
 - Parameter bindings: FMPy (0.3.32) reads and validates the .ssv but simulate_ssp never
   applies ssd:ParameterBindings; its `parameter_set` argument is applied only to names
@@ -42,8 +43,8 @@ What is compared, and why the tolerances are what they are:
   `integrator` are not applied (it logs "No variable named 'mode' of type int"), and it
   refuses a whole archive whose .ssv holds an ssv:Enumeration value (hence the writer's
   ssv:Integer for Enumerations) or whose .ssd uses other namespace prefixes than
-  ssd/ssc/ssv (it matches prefixed names, not namespaces). Changing k_b from 500 to 400 N/m moves q2 by 2.3e-2 rad,
-  18x the ecos delay difference, so "applied" and "ignored" are told apart clearly.
+  ssd/ssc/ssv (it matches prefixed names, not namespaces). Changing k_b from 500 to 300 N/m moves q2 by 2.2e-2 rad,
+  5.6x the delay tolerance, so "applied" and "ignored" are told apart clearly.
 
 - ecos extracts every .ssp into $TMPDIR/ecos_ssp_<uuid> and never removes it (0.7.2,
   also after free()); the tests point TMPDIR at a pytest tmp directory. ecos logs each
@@ -88,12 +89,9 @@ THRESHOLD = 0.0199  # rad, the paper's tracking level
 LATE = 5.6  # s, the paper's IFSM system convergence time
 EXACT = 1e-12  # rad: an importer against our emulation of its coupling (measured 0)
 # 3x the measured max |q_i - q_i,master| over 0-10 s (see the module docstring).
-DELAY_TOLERANCE = {
-    "fmpy": np.array([5.0e-3, 1.1e-2, 6.3e-2]) * 3,
-    "ecos": np.array([6.6e-4, 6.2e-4, 1.3e-3]) * 3,
-}
+DELAY_TOLERANCE = np.array([6.6e-4, 6.2e-4, 1.3e-3]) * 3  # rad: 3x the one-step delay's measured effect
 LATE_TOLERANCE = 1.3e-3  # rad, 3x the measured max |late error - master's late error| (4.4e-4)
-PAPER_KB, CHANGED_KB = 500.0, 400.0  # N/m
+PAPER_KB, CHANGED_KB = 500.0, 300.0  # N/m
 ISM = 3  # item value of Mode.ISM
 
 
@@ -349,11 +347,13 @@ def test_fmpy_runs_the_ssp_with_a_one_step_delay(fmpy_result, master, links, pla
     emulated = jacobi(plant_fmu, controller_fmu, links, N, zero_start=True, tmp=tmp_path)
     for name in emulated:  # FMPy's SSP loop is exactly the delayed coupling with zero start
         np.testing.assert_allclose(fmpy_result[name], emulated[name], rtol=0, atol=EXACT, err_msg=name)
-    # The start-up: the controller's first step sees the all-zero connectors.
-    assert abs(fmpy_result["tau0"][0]) > 50 * abs(master["tau0"][0])
+    # The start-up: the controller's first output and step see the all-zero connectors. Its
+    # LQR design does not depend on them (the design configuration), and the hybrid
+    # trajectory started on the zero state is re-anchored on the plant's as soon as the
+    # controller sees it: no torque kick, and only the one-step delay is left.
+    assert max(float(np.max(np.abs(fmpy_result[n]))) for n in ("tau0", "tau_m1", "tau_m2")) < 200.0  # N.m
     dev = deviation(fmpy_result, master, first=1)
-    assert np.all(dev <= DELAY_TOLERANCE["fmpy"]), dev
-    assert np.any(dev > DELAY_TOLERANCE["ecos"]), dev  # FMPy's start-up glitch shows
+    assert np.all(dev <= DELAY_TOLERANCE), dev
     late = late_error(fmpy_result, master, first=1)
     assert np.all(late < THRESHOLD), late  # still tracks at the paper's level
     assert np.all(np.abs(late - master_late_error(master)) <= LATE_TOLERANCE), late
@@ -411,7 +411,7 @@ def test_ecos_runs_the_ssp_with_a_one_step_delay(ecos_result, master, links, pla
         np.testing.assert_allclose(ecos_result[n][1:], emulated[n], rtol=0, atol=EXACT, err_msg=n)
         assert ecos_result[n][0] == master[n][0]
     dev = deviation(ecos_result, master)
-    assert np.all(dev <= DELAY_TOLERANCE["ecos"]), dev
+    assert np.all(dev <= DELAY_TOLERANCE), dev
     assert np.all(dev > 0)  # the delay is there
     late = late_error(ecos_result, master)
     assert np.all(late < THRESHOLD), late
@@ -433,12 +433,12 @@ def test_ecos_applies_the_ssv_except_enumerations(
         EcosLib.set_log_level("err")
     log = capfd.readouterr().out
     assert "No variable named 'mode' of type int registered for instance 'controller'" in log  # ... nor set
-    # k_b = 400 N/m was applied, mode = ISM was not: the run is our master's with k_b = 400
+    # k_b = 300 N/m was applied, mode = ISM was not: the run is our master's with k_b = 300
     # and mode IFSM, up to the delay.
     changed_master = master_run(plant_fmu, controller_fmu, k_b=CHANGED_KB)
     dev = deviation(q, changed_master)
-    assert np.all(dev <= DELAY_TOLERANCE["ecos"]), dev
-    assert np.max(deviation(q, master) / DELAY_TOLERANCE["ecos"]) > 3  # and not the paper's k_b
+    assert np.all(dev <= DELAY_TOLERANCE), dev
+    assert np.max(deviation(q, master) / DELAY_TOLERANCE) > 3  # and not the paper's k_b
     # Without a parameter set the FMUs keep their defaults: the paper's run, bit for bit.
     default = ecos_run(EcosSimulation(ssp_path=changed, step_size=STEP), parameter_set=None)
     for n in Q:
@@ -485,5 +485,5 @@ def test_ecos_structure_wired_in_code(plant_fmu, controller_fmu, links, ecos_tmp
     for n in Q:  # the same coupling as ecos from the .ssp
         np.testing.assert_allclose(q[n], ecos_result[n], rtol=0, atol=EXACT, err_msg=n)
     dev = deviation(q, master)
-    assert np.all(dev <= DELAY_TOLERANCE["ecos"]) and np.all(dev > 0), dev
+    assert np.all(dev <= DELAY_TOLERANCE) and np.all(dev > 0), dev
     assert np.all(late_error(q, master) < THRESHOLD)

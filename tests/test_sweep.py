@@ -38,6 +38,9 @@ from spacerobot import sweep
 from spacerobot.cosim import Master
 
 STOP = 6.0  # s, shorter than the paper's 10 s: the test budget
+# Nominal models drawn within +-40 % (lengths too), so that the 20 cases have both outcomes:
+# at the sweep's own spreads nearly every case tracks.
+SPREADS = {"spread": 0.4, "length_spread": 0.4}
 SEED = 7
 N = 20
 RUN_TIMEOUT = 120.0  # s for 20 cases (measured: 2-7 s); a hung worker fails the test instead of hanging it
@@ -173,6 +176,7 @@ def distributed_run(scheduler, plant_fmu, controller_fmu):
         plant=plant_fmu,
         controller=controller_fmu,
         stop_time=STOP,
+        **SPREADS,
         scheduler=scheduler["address"],
         progress=False,
         run_timeout=RUN_TIMEOUT,
@@ -207,6 +211,7 @@ def test_a_real_scheduler_gives_the_localcluster_results_bit_for_bit(
         plant=plant_fmu,
         controller=controller_fmu,
         stop_time=STOP,
+        **SPREADS,
         n_workers=1,
         progress=False,
         run_timeout=RUN_TIMEOUT,
@@ -221,7 +226,7 @@ def test_a_real_scheduler_gives_the_localcluster_results_bit_for_bit(
         next(r for r in ext.rows if r["status"] == "ok"),
         ext.rows[-1],
     ]
-    cases = sweep.draw_cases(N, SEED, controller=controller_fmu)
+    cases = sweep.draw_cases(N, SEED, controller=controller_fmu, **SPREADS)
     serial = [sweep.run_case(plant_fmu, controller_fmu, cases[r["index"]], STOP, reuse=False) for r in picks]
     assert differences(picks, serial) == []
 
@@ -239,6 +244,10 @@ def test_the_command_writes_csv_plot_and_summary(distributed_run, scheduler, tmp
         str(SEED),
         "--stop",
         str(STOP),
+        "--spread",
+        str(SPREADS["spread"]),
+        "--length-spread",
+        str(SPREADS["length_spread"]),
         "--scheduler",
         scheduler["address"],
         "--out",

@@ -71,6 +71,7 @@ impl VariableIndex {
         index
     }
 
+    #[inline]
     fn entry(&self, base: BaseType, vr: u32) -> Option<Entry> {
         match self.dense[base as usize].get(vr as usize) {
             Some(slot) => *slot,
@@ -79,12 +80,14 @@ impl VariableIndex {
         }
     }
 
+    #[inline]
     fn find(&self, base: BaseType, vr: u32) -> Option<&'static Variable> {
         self.entry(base, vr).map(|e| e.var)
     }
 
     /// [`Self::get`] for `fmi2Set*` in `state` of `interface`: also the message of
     /// [`check_settable`] if the variable may not be set there.
+    #[inline]
     pub(crate) fn get_settable(
         &self,
         base: BaseType,
@@ -94,17 +97,25 @@ impl VariableIndex {
     ) -> Result<&'static Variable, String> {
         match self.entry(base, vr) {
             Some(e) if e.settable[interface as usize] & 1 << state as u32 != 0 => Ok(e.var),
-            Some(e) => check_settable(e.var, interface, state).map(|()| e.var),
-            None => self.get(base, vr),
+            Some(e) => Err(not_settable(e.var, interface, state)),
+            None => Err(self.unknown(base, vr)),
         }
     }
 
     /// The variable of base type `base` with value reference `vr`, or a message naming
     /// the reference (and its real type, if it exists with another one).
+    #[inline]
     pub(crate) fn get(&self, base: BaseType, vr: u32) -> Result<&'static Variable, String> {
-        if let Some(v) = self.find(base, vr) {
-            return Ok(v);
+        match self.find(base, vr) {
+            Some(v) => Ok(v),
+            None => Err(self.unknown(base, vr)),
         }
+    }
+
+    /// The message for a value reference `vr` that no variable of base type `base` has.
+    #[cold]
+    #[inline(never)]
+    fn unknown(&self, base: BaseType, vr: u32) -> String {
         let others: Vec<String> = [
             BaseType::Real,
             BaseType::Integer,
@@ -122,11 +133,17 @@ impl VariableIndex {
         } else {
             format!(" ({})", others.join(", "))
         };
-        Err(format!(
-            "unknown {} value reference {vr}{hint}",
-            base.name()
-        ))
+        format!("unknown {} value reference {vr}{hint}", base.name())
     }
+}
+
+/// The message of [`check_settable`] for a variable it refuses.
+#[cold]
+#[inline(never)]
+fn not_settable(var: &Variable, interface: Interface, state: State) -> String {
+    check_settable(var, interface, state)
+        .err()
+        .unwrap_or_default()
 }
 
 /// Whether `fmi2Set*` may change `var` in `state`; the error says why not.

@@ -319,6 +319,7 @@ struct Slot<M, T> {
 }
 
 impl<M, T: Copy> Slot<M, T> {
+    #[inline]
     fn get(&self, m: &mut M) -> ModelResult<T> {
         match self.access {
             Access::Stored { get, .. } => Ok(get(m, self.index)),
@@ -331,14 +332,18 @@ impl<M, T: Copy> Slot<M, T> {
 struct Slots<M, T>(Vec<Slot<M, T>>);
 
 impl<M, T: Copy> Slots<M, T> {
+    #[inline]
     fn slot(&self, base: BaseType, vr: u32) -> ModelResult<&Slot<M, T>> {
-        self.0
-            .get(vr as usize)
-            .ok_or_else(|| ModelError::no_variable(base.name(), vr))
+        match self.0.get(vr as usize) {
+            Some(slot) => Ok(slot),
+            None => Err(no_variable(base, vr)),
+        }
     }
+    #[inline]
     fn get(&self, base: BaseType, m: &mut M, vr: u32) -> ModelResult<T> {
         self.slot(base, vr)?.get(m)
     }
+    #[inline]
     fn set(&self, base: BaseType, m: &mut M, vr: u32, value: T) -> ModelResult {
         let slot = self.slot(base, vr)?;
         match slot.access {
@@ -353,6 +358,14 @@ impl<M, T: Copy> Slots<M, T> {
             Access::Computed(_) => None,
         })
     }
+}
+
+/// The error of a value reference the table does not have (the layer checks references
+/// first, so this means a table and its dispatch disagree).
+#[cold]
+#[inline(never)]
+fn no_variable(base: BaseType, vr: u32) -> ModelError {
+    ModelError::no_variable(base.name(), vr)
 }
 
 /// A row before the table is finished: the declaration and its base type.
@@ -621,26 +634,32 @@ impl<M: 'static> Table<M> {
     }
 
     /// `fmi2GetReal` of one value reference.
+    #[inline]
     pub fn get_real(&self, m: &mut M, vr: u32) -> ModelResult<f64> {
         self.reals.get(BaseType::Real, m, vr)
     }
     /// `fmi2SetReal` of one value reference.
+    #[inline]
     pub fn set_real(&self, m: &mut M, vr: u32, value: f64) -> ModelResult {
         self.reals.set(BaseType::Real, m, vr, value)
     }
     /// `fmi2GetInteger` of one value reference (Integers and Enumerations).
+    #[inline]
     pub fn get_integer(&self, m: &mut M, vr: u32) -> ModelResult<i32> {
         self.integers.get(BaseType::Integer, m, vr)
     }
     /// `fmi2SetInteger` of one value reference.
+    #[inline]
     pub fn set_integer(&self, m: &mut M, vr: u32, value: i32) -> ModelResult {
         self.integers.set(BaseType::Integer, m, vr, value)
     }
     /// `fmi2GetBoolean` of one value reference.
+    #[inline]
     pub fn get_boolean(&self, m: &mut M, vr: u32) -> ModelResult<bool> {
         self.booleans.get(BaseType::Boolean, m, vr)
     }
     /// `fmi2SetBoolean` of one value reference.
+    #[inline]
     pub fn set_boolean(&self, m: &mut M, vr: u32, value: bool) -> ModelResult {
         self.booleans.set(BaseType::Boolean, m, vr, value)
     }

@@ -33,6 +33,15 @@ flexrobot::choice! {
     }
 }
 
+/// One evaluation of the law: the command and what it was computed with.
+#[derive(Clone, Copy, Debug)]
+struct Evaluation {
+    command: Command,
+    desired: Desired,
+    /// The (re-anchored) hybrid state.
+    z: Hybrid,
+}
+
 /// One instance of the controller.
 #[derive(Clone, Debug)]
 pub struct IfsmController {
@@ -54,9 +63,9 @@ pub struct IfsmController {
     z: Hybrid,
     /// Designed at exit-initialisation from the parameters (a function of them only).
     controller: Option<Controller>,
-    /// The command for the current inputs, time and hybrid state (cleared by every
-    /// change), so that reading n outputs evaluates the law once.
-    cached: Option<Command>,
+    /// The law evaluated for the current inputs, time and hybrid state (cleared by every
+    /// change), so that reading n outputs evaluates it once and the step starts from it.
+    cached: Option<Evaluation>,
 }
 
 impl Default for IfsmController {
@@ -107,13 +116,23 @@ impl IfsmController {
     /// the measured state where the plant is further than `reanchor` from it
     /// ([`Controller::anchored_hybrid`]; only when the trajectory starts on the measured
     /// state, `eh_from_state`).
-    fn z_now(&self) -> Hybrid {
-        let desired = self.desired(self.time);
+    fn z_at(&self, desired: &Desired) -> Hybrid {
         match &self.controller {
-            Some(c) if self.eh_from_state => c.anchored_hybrid(&self.y, &desired, &self.z),
+            Some(c) if self.eh_from_state => c.anchored_hybrid(&self.y, desired, &self.z),
             Some(_) => self.z,
-            None => Controller::initial_hybrid(&self.y, &desired, self.eh_from_state),
+            None => Controller::initial_hybrid(&self.y, desired, self.eh_from_state),
         }
+    }
+
+    /// The hybrid state at the current time ([`Self::z_at`]).
+    fn z_now(&self) -> Hybrid {
+        self.reference().1
+    }
+
+    /// The desired trajectory and the hybrid state ([`Self::z_at`]) at the current time.
+    fn reference(&self) -> (Desired, Hybrid) {
+        let desired = self.desired(self.time);
+        (desired, self.z_at(&desired))
     }
 
     /// The fixed-time bound of Eq. (35) for the gains as set.
@@ -124,8 +143,8 @@ impl IfsmController {
     }
 
     fn command(&mut self) -> ModelResult<Command> {
-        if let Some(cmd) = self.cached {
-            return Ok(cmd);
+        if let Some(e) = self.cached {
+            return Ok(e.command);
         }
         // The designed controller (by reference: it is large), or during initialisation
         // one designed now.
@@ -137,11 +156,10 @@ impl IfsmController {
                 &designed
             }
         };
-        let cmd = c
-            .command(&self.y, &self.desired(self.time), &self.z_now())
-            .ok_or_else(|| {
-                ModelError::error("the nominal model is singular at the measured state")
-            })?;
+        let (desired, z) = self.reference();
+        let cmd = c.command(&self.y, &desired, &z).ok_or_else(|| {
+            ModelError::error("the nominal model is singular at the measured state")
+        })?;
         if let Some(i) = cmd.torques().iter().position(|v| !v.is_finite()) {
             return Err(ModelError::error(format!(
                 "the command {} is not finite at t = {} s",
@@ -149,7 +167,11 @@ impl IfsmController {
                 self.time
             )));
         }
-        self.cached = Some(cmd);
+        self.cached = Some(Evaluation {
+            command: cmd,
+            desired,
+            z,
+        });
         Ok(cmd)
     }
 }
@@ -178,17 +200,25 @@ impl Model for IfsmController {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> ModelResult {
-        self.cached = None;
         // The step starts where the outputs at t were computed from (re-anchored if so).
-        let z0 = self.z_now();
+        let (d0, z0) = match self.cached.take() {
+            Some(e) => (e.desired, e.z),
+            None => self.reference(),
+        };
         let c = self
             .controller
             .as_ref()
             .ok_or_else(|| ModelError::error("the controller is not initialised"))?;
         if c.mode().suppresses_vibration() {
             let y = self.y;
+            // q_d at the last stage's time (RK4 asks for t, t + h/2 twice, t + h); d0 is
+            // q_d at the FMU's time, which t matches to TIME_RTOL.
+            let mut last = (self.time, d0);
             let rhs = |tt: f64, z: &Hybrid| {
-                Ok::<_, std::convert::Infallible>(c.hybrid_derivative(&y, &self.desired(tt), z))
+                if tt != last.0 {
+                    last = (tt, self.desired(tt));
+                }
+                Ok::<_, std::convert::Infallible>(c.hybrid_derivative(&y, &last.1, z))
             };
             let mut rk4: Integrator<6> =
                 Integrator::new(Method::Rk4 { h: HYBRID_STEP }, Tolerances::default())

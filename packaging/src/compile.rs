@@ -39,7 +39,7 @@ impl Workspace {
     }
 
     /// The release build of `packages` for `platform`; returns the directory holding
-    /// the libraries (named as [`Platform::built_name`] says).
+    /// the libraries (`Platform::prefix` + package + `Platform::extension`).
     pub fn build_for(&self, platform: &Platform, packages: &[&str]) -> Result<PathBuf, String> {
         let mut cmd = self.cargo();
         match platform.linker {

@@ -30,6 +30,21 @@ THRESHOLD = 0.0199  # rad: the paper's "error is 0.0199 rad at ..." level
 LATE = 5.6  # s: the paper's IFSM system convergence time
 STOP, STEP = 10.0, 1e-3
 MODES = {"IFSM": 1, "IFSM-NV": 2, "ISM": 3, "ISM-NV": 4}
+#: The paper's law as first reproduced: its printed fixed-time gains (Sec. 5), the full
+#: compensation of c1 (kappa = 1, Eq. (18)), no re-anchoring, and the first choices for what
+#: it leaves open (K1 = K2 = 4 I, Q_s = diag(1e4, 1, 1, 1)); the controller's defaults are
+#: the tuned ones (docs/CONTROLLER.md). The rest is the same.
+PAPER_LAW = {
+    "gamma1": 40.0,
+    "beta1": 3.0,
+    "gamma2": 3.0,
+    "beta2": 5.0,
+    **{f"k{k}_{i}": 4.0 for k in (1, 2) for i in range(3)},
+    "qs_delta": 1e4,
+    "qs_e_dot": 1.0,
+    "elastic_compensation": 1.0,
+    "reanchor": 0.0,
+}
 D_AMPLITUDE = 5.0  # N.m
 BOUNDARY_LAYERS = (0.0, 0.05)  # rad/s: ISM's boundary layer besides the default 0.02 (0: the paper's pure sgn)
 STEADY = 2.0  # s: "after the initial transient" (the 0.5 rad initial error is gone, joint errors < 0.02 rad)

@@ -1,5 +1,5 @@
-"""Tuning of the controller's gains at scale: optuna over K_c, K1/K2, Q_s, Q_f and the
-fixed-time gains, every candidate scored on Dask.
+"""Tuning of the controller's gains at scale: optuna over K_c, K1/K2, Q_s, Q_f, the
+elastic compensation kappa and the fixed-time gains, every candidate scored on Dask.
 
     spacerobot-tune --candidates 200 --draws 100 --out out/tune            # LocalCluster
     spacerobot-tune --candidates 200 --draws 100 --scheduler tcp://host:8786
@@ -76,6 +76,7 @@ SPACE = [
     Param("qf_qb_dot", 0.1, 1e3),
     Param("qf_sigma", 1.0, 1e4),
     Param("qf_sigma_dot", 0.1, 100.0),
+    Param("elastic_compensation", 0.3, 1.0, log=False),
     Param("gamma1", 5.0, 200.0),
     Param("beta1", 0.5, 20.0),
     Param("gamma2", 0.5, 20.0),

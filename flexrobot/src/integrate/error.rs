@@ -1,9 +1,9 @@
-//! What an [`Integrator::advance`](super::Integrator::advance) reports: its failures and its work.
+//! What an [`Integrator::advance`](super::Integrator::advance)(super::Integrator::advance) reports: its failures and its work.
 
 use core::fmt;
 use core::ops::AddAssign;
 
-/// A failed [`Integrator::advance`].
+/// A failed [`Integrator::advance`](super::Integrator::advance).
 #[derive(Debug, Clone, PartialEq)]
 pub enum IntegrateError<E> {
     /// The right-hand side returned an error.
@@ -73,7 +73,7 @@ impl<E: std::error::Error + 'static> std::error::Error for IntegrateError<E> {
     }
 }
 
-/// Work done by one [`Integrator::advance`] (or accumulated with `+=`).
+/// Work done by one [`Integrator::advance`](super::Integrator::advance) (or accumulated with `+=`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Stats {
     /// Accepted steps.
