@@ -45,7 +45,7 @@ SNIPPETS = snippets()
 
 def test_usage_has_a_snippet_per_importer():
     ids = " ".join(s[0] for s in SNIPPETS)
-    for topic in ("fmpy", "ssp", "ecospy", "fmucontainer", "third-party", "fmi-sim", "sweep"):
+    for topic in ("fmpy", "ssp", "ecospy", "fmucontainer", "third-party", "fmi-sim", "sweep", "tuning"):
         assert topic in ids, f"docs/USAGE.md has no runnable snippet under a heading about {topic}"
 
 

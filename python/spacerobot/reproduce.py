@@ -86,6 +86,11 @@ def scenarios():
         s[f"IFSM {label}"] = dict(controller={"mode": 1, **nominal})
     for phi in BOUNDARY_LAYERS:  # the FMU's default is 0.02 rad/s
         s[f"ISM phi={phi:g}"] = dict(controller={"mode": 3, "boundary_layer": phi})
+    # The paper's law (PAPER_LAW), for comparison with the defaults.
+    for name in ("IFSM", "ISM"):
+        s[f"{name} paper's law"] = dict(controller={"mode": MODES[name], **PAPER_LAW})
+    for label in ("EI2x1.2", "m0x1.2 EIx1.2"):
+        s[f"IFSM paper's law {label}"] = dict(controller={"mode": 1, **PAPER_LAW, **uncertainty_cases()[label]})
     return s
 
 
@@ -245,7 +250,7 @@ def claims(M, tfix):
             "yes" if all(sooner) else "no",
             (
                 f"{', '.join(names[i] for i in same)}: the same time under both laws (within 0.1 s), set by the "
-                "hybrid-trajectory generator that both share (K1 = K2 = 4); e_r = q − q_h starts at 0"
+                "hybrid-trajectory generator that both share (K1, K2); e_r = q − q_h starts at 0"
             )
             if same
             else "",
@@ -370,6 +375,25 @@ def claims(M, tfix):
                 "",
             )
         )
+    law, paper = M["IFSM"], M["IFSM paper's law"]
+
+    def tracks(m):
+        return m["status"] == "ok" and max(m[f"late_e{i}"] for i in range(3)) < THRESHOLD
+
+    tracking = [tracks(M["IFSM " + k]) for k in uncertainty_cases()]
+    rows.append(
+        (
+            "IFSM is robust to model uncertainty (the uncertainty table below)",
+            "yes (Sec. 5)",
+            f"{sum(tracking)} of {len(tracking)} cases track",
+            "every case tracks",
+            "yes" if all(tracking) else "no",
+            "with the paper's law (κ = 1) EI2 ×1.2 "
+            + ("tracks" if tracks(M["IFSM paper's law EI2x1.2"]) else "does not track")
+            + f"; the paper's law gives max abs(q_b) = {paper['max_q_b']:.4g} m against {law['max_q_b']:.4g} m at the "
+            "defaults; 1000 drawn models: docs/RESULTS.md",
+        )
+    )
     rows.append(
         (
             "T_fixed, Eq. (35), at the printed gains",
@@ -377,7 +401,8 @@ def claims(M, tfix):
             f"{tfix['paper']:.4f} s",
             "abs(Δ) ≤ 5e-5 s",
             "yes" if abs(tfix["paper"] - 3.8958) <= 5e-5 else "no",
-            f"the formula gives {tfix['beta2=3']:.4f} s with β2 = 3 (a misprint of β2 or of T)",
+            f"the formula gives {tfix['beta2=3']:.4f} s with β2 = 3 (a misprint of β2 or of T); "
+            f"{tfix['defaults']:.4f} s at the tuned defaults",
         )
     )
     return rows
@@ -490,7 +515,8 @@ def claims_markdown(rows, M, tfix, timing, command):
         "| nominal | outcome | max abs e_i, t ≥ 5.6 s [rad] | t_conv system [s] | max abs q_b [m] | max abs σ1 [rad] |",
         "|---|---|---|---|---|---|",
     ]
-    for label in ["exact"] + list(uncertainty_cases()):
+    paper_cases = ["paper's law", "paper's law EI2x1.2", "paper's law m0x1.2 EIx1.2"]
+    for label in ["exact"] + list(uncertainty_cases()) + paper_cases:
         m = M["IFSM" if label == "exact" else f"IFSM {label}"]
         late = " / ".join(fmt(m[f"late_e{i}"], "", 1, 3) for i in range(3)) if m["status"] == "ok" else "—"
         outc = m["status"] + (f" at {m['diverged_at']:.3f} s ({m['variable']})" if m["diverged_at"] is not None else "")
@@ -692,7 +718,12 @@ def main(argv=None):
             + "; ".join(f"{r}: {', '.join(n) or 'none'}" for r, n in master.unwired_by_wiring.items())
         )
         R = run_all(master)
-        tfix = {"paper": t_fixed(master), "beta2=3": t_fixed(master, beta2=3.0)}
+        printed = {k: PAPER_LAW[k] for k in ("gamma1", "beta1", "gamma2", "beta2")}
+        tfix = {
+            "paper": t_fixed(master, **printed),
+            "beta2=3": t_fixed(master, **{**printed, "beta2": 3.0}),
+            "defaults": t_fixed(master),
+        }
     t_runs = time.perf_counter() - start
     M = {name: metrics(r) for name, r in R.items()}
 
