@@ -28,7 +28,6 @@ use crate::kinematics::{LinkIntegrals, N_SHAPES, link_vectors};
 use crate::params::{ParamError, Params};
 use crate::state::{DELTA, N_DOF, N_X, Q0, Q1, QB, QM, State, joint_deflection};
 use nalgebra::{SMatrix, SVector};
-use std::fmt;
 
 /// 8-vector over the coordinates of D.
 pub type Vec8 = SVector<f64, N_X>;
@@ -47,29 +46,18 @@ pub struct Inputs {
 }
 
 /// Why the accelerations could not be computed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum DynamicsError {
     /// D(x) is not positive definite (cannot happen for valid parameters and finite x).
+    #[error("the mass matrix D(x) is not positive definite")]
     MassMatrixNotPositiveDefinite,
     /// A state or input component is NaN or infinite.
+    #[error("{what} is not finite")]
     NonFinite {
         /// Which quantity.
         what: &'static str,
     },
 }
-
-impl fmt::Display for DynamicsError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::MassMatrixNotPositiveDefinite => {
-                write!(f, "the mass matrix D(x) is not positive definite")
-            }
-            Self::NonFinite { what } => write!(f, "{what} is not finite"),
-        }
-    }
-}
-
-impl std::error::Error for DynamicsError {}
 
 /// The robot: validated parameters and the constant modal integrals.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -251,7 +239,8 @@ pub fn split(y: &State) -> (Vec8, Vec8) {
 }
 
 /// A state outside the domain where the model is physically meaningful.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{name} = {value:e} {reason}")]
 pub struct DomainError {
     /// The coordinate's interface name.
     pub name: &'static str,
@@ -260,14 +249,6 @@ pub struct DomainError {
     /// Why it is out of the model's domain.
     pub reason: String,
 }
-
-impl fmt::Display for DomainError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} = {:e} {}", self.name, self.value, self.reason)
-    }
-}
-
-impl std::error::Error for DomainError {}
 
 impl Robot {
     /// Checks that y is finite and inside the model's domain: the base spring has positive

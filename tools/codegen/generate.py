@@ -254,7 +254,7 @@ def render_lagrangian(d, h):
         "    j0: f64,",
         "    m: f64,",
         "    [mass0, mass1]: [&Matrix4<f64>; 2],",
-        f") -> [f64; N_COEFFICIENTS] {{",
+        ") -> [f64; N_COEFFICIENTS] {",
         "    [",
     ]
     lines += [f"        {rust(c)}," for c in coefficients]
@@ -313,7 +313,6 @@ def render_solve(d):
     upper = [(i, j) for i in range(8) for j in range(i, 8)]
     zero = {(i, j) for (i, j), e in zip(upper, d) if e == 0}
     order = elimination_order(lambda i, j: (min(i, j), max(i, j)) not in zero)
-    pos = {v: n for n, v in enumerate(order)}
     # l[(i, j)], i after j in the order: the factor's structural nonzeros.
     l_nonzero = set()
     for n, j in enumerate(order):
@@ -355,9 +354,7 @@ def render_solve(d):
                 continue
             a = f"d[({max(i, j)}, {min(i, j)})]" if (min(i, j), max(i, j)) not in zero else "0.0"
             terms = "".join(
-                f" - {lname(i, k)} * {lname(j, k)}"
-                for k in order[:n]
-                if (i, k) in l_nonzero and (j, k) in l_nonzero
+                f" - {lname(i, k)} * {lname(j, k)}" for k in order[:n] if (i, k) in l_nonzero and (j, k) in l_nonzero
             )
             value = f"({a}{terms})" if terms else a
             lines.append(f"    let {lname(i, j)} = {value} * r{j};")

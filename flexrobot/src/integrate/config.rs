@@ -1,7 +1,5 @@
 //! Configuration of an [`Integrator`](super::Integrator): method and tolerances.
 
-use core::fmt;
-
 /// Integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Method {
@@ -79,51 +77,27 @@ impl Default for Tolerances {
 }
 
 /// An invalid integrator configuration.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum ConfigError {
     /// The relative tolerance is not finite or below [`Tolerances::MIN_RTOL`].
+    #[error(
+        "relative tolerance {0:e} is invalid: it must be finite and at least {min:e}",
+        min = Tolerances::MIN_RTOL
+    )]
     InvalidRtol(f64),
     /// The absolute tolerance is not finite or not positive.
+    #[error("absolute tolerance {0:e} is invalid: it must be finite and positive")]
     InvalidAtol(f64),
     /// The RK4 step size is not finite or not positive.
+    #[error("RK4 step size {0:e} s is invalid: it must be finite and positive")]
     InvalidRk4Step(f64),
     /// The minimum step size is not finite or not positive.
+    #[error("minimum step size {0:e} s is invalid: it must be finite and positive")]
     InvalidHMin(f64),
     /// The maximum number of steps is zero.
+    #[error("the maximum number of steps must be at least 1")]
     ZeroMaxSteps,
     /// A carried step size is not finite or not positive.
+    #[error("carried step size {0:e} s is invalid: it must be finite and positive")]
     InvalidCarriedStep(f64),
 }
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            ConfigError::InvalidRtol(v) => write!(
-                f,
-                "relative tolerance {v:e} is invalid: it must be finite and at least {:e}",
-                Tolerances::MIN_RTOL
-            ),
-            ConfigError::InvalidAtol(v) => write!(
-                f,
-                "absolute tolerance {v:e} is invalid: it must be finite and positive"
-            ),
-            ConfigError::InvalidRk4Step(v) => write!(
-                f,
-                "RK4 step size {v:e} s is invalid: it must be finite and positive"
-            ),
-            ConfigError::InvalidHMin(v) => write!(
-                f,
-                "minimum step size {v:e} s is invalid: it must be finite and positive"
-            ),
-            ConfigError::ZeroMaxSteps => {
-                write!(f, "the maximum number of steps must be at least 1")
-            }
-            ConfigError::InvalidCarriedStep(v) => write!(
-                f,
-                "carried step size {v:e} s is invalid: it must be finite and positive"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for ConfigError {}

@@ -1,16 +1,18 @@
-//! What an [`Integrator::advance`](super::Integrator::advance)(super::Integrator::advance) reports: its failures and its work.
+//! What an [`Integrator::advance`](super::Integrator::advance) reports: its failures and its
+//! work.
 
-use core::fmt;
 use core::ops::AddAssign;
 
 /// A failed [`Integrator::advance`](super::Integrator::advance).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IntegrateError<E> {
     /// The right-hand side returned an error.
-    Rhs(E),
+    #[error("right-hand side failed: {0}")]
+    Rhs(#[source] E),
     /// The controller needed a step smaller than the floor
     /// `max(h_min, 10·ε·|t|)`: the solution is (nearly) singular at `t`, or
     /// the tolerances cannot be met.
+    #[error("step size {h:.3e} s underflowed at t = {t} s")]
     StepSizeUnderflow {
         /// Time reached, in seconds.
         t: f64,
@@ -19,11 +21,16 @@ pub enum IntegrateError<E> {
     },
     /// The maximum number of attempted steps was reached before `t1` (for
     /// RK4, the substep count exceeds it; the call then fails at `t0`).
+    #[error("maximum number of steps exceeded at t = {t} s")]
     TooManySteps {
         /// Time reached, in seconds.
         t: f64,
     },
     /// A component of the state or of its derivative is NaN or infinite.
+    #[error(
+        "non-finite value (NaN or infinity) in component {index} of the state or its \
+         derivative at t = {t} s"
+    )]
     NonFinite {
         /// Time of the offending evaluation, in seconds.
         t: f64,
@@ -32,45 +39,16 @@ pub enum IntegrateError<E> {
     },
     /// `t0` or `t1` is not finite, or `t1 < t0` (only forward integration
     /// is supported).
+    #[error(
+        "invalid integration span from t0 = {t0} s to t1 = {t1} s (both must be finite with \
+         t1 >= t0)"
+    )]
     InvalidSpan {
         /// Start time, in seconds.
         t0: f64,
         /// End time, in seconds.
         t1: f64,
     },
-}
-
-impl<E: fmt::Display> fmt::Display for IntegrateError<E> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            IntegrateError::Rhs(e) => write!(f, "right-hand side failed: {e}"),
-            IntegrateError::StepSizeUnderflow { t, h } => {
-                write!(f, "step size {h:.3e} s underflowed at t = {t} s")
-            }
-            IntegrateError::TooManySteps { t } => {
-                write!(f, "maximum number of steps exceeded at t = {t} s")
-            }
-            IntegrateError::NonFinite { t, index } => write!(
-                f,
-                "non-finite value (NaN or infinity) in component {index} of the state \
-                 or its derivative at t = {t} s"
-            ),
-            IntegrateError::InvalidSpan { t0, t1 } => write!(
-                f,
-                "invalid integration span from t0 = {t0} s to t1 = {t1} s \
-                 (both must be finite with t1 >= t0)"
-            ),
-        }
-    }
-}
-
-impl<E: std::error::Error + 'static> std::error::Error for IntegrateError<E> {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            IntegrateError::Rhs(e) => Some(e),
-            _ => None,
-        }
-    }
 }
 
 /// Work done by one [`Integrator::advance`](super::Integrator::advance) (or accumulated with `+=`).
