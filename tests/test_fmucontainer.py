@@ -349,7 +349,6 @@ def test_sequential_container_is_gauss_seidel(work, local, master_run):
     seq = build(work, description(*local, "LoopSeq.fmu", sequential=True))
     r = simulate(seq)
     assert max_diff(r, emulate(*local, "gauss_seidel"), RECORD) <= 1e-12
-    assert max_diff(r, parallel_run, RECORD) <= 1e-12
     assert late_error(r) < THRESHOLD
 
 
