@@ -130,6 +130,7 @@ BAD = [
     ({"qs_e": float("nan")}, "qs_e"),  # already rejected by fmi2SetReal
     ({"nominal_k_b": 0.0}, "nominal_k_b"),
     ({"e_floor": 0.0}, "e_floor"),  # must be > 0: it bounds |e_r|^(a2-1) in Eq. (38)
+    ({"tau_max_m1": -1.0}, "tau_max_m1"),  # 0 is off, a negative limit is meaningless
     # No weight on the link modes: their undamped oscillations are unobservable in Q_s, so
     # the virtual-force Riccati equation has no stabilising solution.
     ({"qs_delta": 0.0, "qs_delta_dot": 0.0}, "virtual force"),
@@ -313,6 +314,45 @@ def test_a_jacobi_master_tracks_whatever_the_connectors_start_at(plant_fmu, cont
     if connectors == "zero":
         late, peak, ok = jacobi_loop(plant_fmu, controller_fmu, connectors, reanchor=0.0)
         assert not ok or peak > 1e4, (late, peak, ok)
+
+
+TAU = ["tau0", "tau_m1", "tau_m2"]
+
+
+def command_after_a_nonsense_step(controller_fmu, **params):
+    """The controller's torques when, after a first evaluation on its start state (which
+    anchors the hybrid trajectory there), a master feeds it an all-zero state."""
+    s, v = instantiate(controller_fmu)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    for name, value in params.items():
+        set_value(s, v[name], value)
+    s.exitInitializationMode()
+    taus = [v[n].valueReference for n in TAU]
+    s.getReal(taus)
+    s.setReal([v[n].valueReference for n in STATES], [0.0] * len(STATES))
+    out = np.array(s.getReal(taus))
+    s.terminate()
+    s.freeInstance()
+    return out
+
+
+def test_tau_max_clips_each_channel_and_is_off_by_default(controller_fmu, master):
+    """tau_max0, tau_max_m1, tau_max_m2 [N.m] saturate each channel (0, the default, is off).
+    A nonsense step (every state 0, re-anchoring off) asks for hundreds of N.m or more; with
+    limits the command is exactly the limit with the unlimited command's sign. Limits above
+    the paper's peak torque (96.6 N.m) leave the paper's run unchanged bit for bit."""
+    limits = np.array([50.0, 60.0, 70.0])
+    free = command_after_a_nonsense_step(controller_fmu, reanchor=0.0)
+    assert np.all(np.abs(free) > limits), free
+    clipped = command_after_a_nonsense_step(
+        controller_fmu, reanchor=0.0, **{f"tau_max{n.removeprefix('tau')}": x for n, x in zip(TAU, limits)}
+    )
+    np.testing.assert_array_equal(clipped, np.sign(free) * limits)
+    default, limited = run(master), run(master, tau_max0=200.0, tau_max_m1=200.0, tau_max_m2=200.0)
+    assert default.outcome.ok and limited.outcome.ok
+    for n in RECORD:
+        np.testing.assert_array_equal(limited[n], default[n], err_msg=n)
 
 
 def paper_reference(t):
