@@ -26,24 +26,26 @@ container BIT FOR BIT (measured max difference 0.0 on every recorded signal over
   container reproduces our master exactly.
 - initialisation: the FMUs are initialised in the listed order and a loop is cut before
   the first one, whose inputs are the container's zero-initialised link buffers (not the
-  FMU's start values). With the controller first, it designs its LQR gains at q = 0 and
-  fails in fmi2ExitInitializationMode exactly as a bare controller fed zeros does.
+  FMU's start values). With the controller first it is initialised on zeros: its LQR
+  designs use the design configuration (design_q0..2), not the inputs, and its hybrid
+  trajectory is re-anchored on the plant's state at the first evaluation that sees it, so
+  the run equals the plant-first container's bit for bit.
 
 Tolerances (measured on this machine, FMPy 0.3.32, toolbox 2.0, paper scenario: IFSM,
 10 s, 1 ms):
 - container vs emulation: 0.0 measured; asserted <= 1e-12 (only the call sequence
   matters, the FMU binaries are the same).
-- parallel container vs master: max |dq0|, |dq1|, |dq2| = 6.6e-4, 6.2e-4, 1.28e-3 rad:
-  asserted < 2.5e-3 (about 2x margin) and > 1e-4 (the delay is real). First nonzero
-  difference at t = 2 ms (the first two plant steps use the same torques).
-  Tracking error max_i |q_i - qd_i| for t >= 5.6 s: 0.01399 rad (container) vs
-  0.01443 rad (master), both under the paper's 0.0199 rad; asserted |diff| < 1e-3.
-- sequential (plant first) vs master: max |dq| = 2.45e-4 rad; asserted < 5e-4.
+- parallel container vs master: max |dq0|, |dq1|, |dq2| = 6.4e-4, 6.3e-4, 6.6e-4 rad:
+  asserted < 2.5e-3 and > 1e-4 (the delay is real). First nonzero difference at t = 2 ms
+  (the first two plant steps use the same torques). Tracking error max_i |q_i - qd_i| for
+  t >= 5.6 s: 0.0125 rad (container) vs 0.0129 rad (master), both under the paper's
+  0.0199 rad; asserted |diff| < 1e-3.
+- sequential (plant first) vs master: max |dq| = 2.3e-4 rad; asserted < 5e-4.
 - parameters: with `auto_parameter` the container exposes every parameter of both FMUs
   as `<fmu id>.<name>` (`ifsmcontroller.mode` as an Integer, the enumeration's values
-  1..4). mode = 3 (ISM) through the container changes q by 0.0198 rad (asserted > 5e-3),
+  1..4). mode = 3 (ISM) through the container changes q by 0.036 rad (asserted > 5e-3),
   is reproduced bit for bit by the emulation with mode = 3 set on the bare controller,
-  and differs from the master's ISM run by 4.2e-3 rad (asserted < 1e-2; ISM reacts more
+  and differs from the master's ISM run by 6.2e-3 rad (asserted < 1e-2; ISM reacts more
   to the delay than IFSM).
 - `fmpy validate`: one problem: the container copies the plant's state outputs with
   initial="exact" but lists every output in ModelStructure/InitialUnknowns (FMI 2.0.2
@@ -214,8 +216,12 @@ def emulate(plant, controller, scheme, stop=STOP, h=STEP, controller_ints=None):
     return rec
 
 
+def diffs(a, b, names=Q):
+    return [float(np.max(np.abs(np.asarray(a[n]) - np.asarray(b[n])))) for n in names]
+
+
 def max_diff(a, b, names=Q):
-    return max(float(np.max(np.abs(np.asarray(a[n]) - np.asarray(b[n])))) for n in names)
+    return max(diffs(a, b, names))
 
 
 def late_error(r, after=LATE):
@@ -325,14 +331,15 @@ def test_parallel_container_is_a_jacobi_loop(local, parallel_run):
 
 def test_parallel_container_against_master(parallel_run, master_run):
     """One-step delay of the measured state: same q at 0 and 1 ms, different from 2 ms on;
-    max |dq| 1.28e-3 rad measured (< 2.5e-3), tracking after 5.6 s within 1e-3 of the master's."""
+    max |dq| 6.6e-4 rad measured (< 2.5e-3), tracking after 5.6 s within 1e-3 of the master's."""
     c, m = parallel_run, master_run
     assert np.allclose(c["time"], m["time"], rtol=0, atol=1e-9)
     dq = np.max([np.abs(c[q] - m[q]) for q in Q], axis=0)
     assert dq[0] == 0.0 and dq[1] == 0.0 and dq[2] > 0.0
     assert c["tau0"][0] == m["tau0"][0] and c["tau0"][1] != m["tau0"][1]
-    assert 1e-4 < max_diff(c, m) < 2.5e-3
     e_c, e_m = late_error(c), late_error(m)
+    print(f"parallel container: max |dq| vs master {diffs(c, m)} rad, late error {e_c} (master {e_m}) rad")
+    assert 1e-4 < max_diff(c, m) < 2.5e-3
     assert e_c < THRESHOLD and e_m < THRESHOLD
     assert abs(e_c - e_m) < 1e-3
 
@@ -345,10 +352,12 @@ def test_multithreaded_container_is_identical(work, local, parallel_run):
 
 
 def test_sequential_container_is_gauss_seidel(work, local, master_run):
-    """`sequential`, plant first: the Gauss-Seidel emulation bit for bit; 2.45e-4 rad from the master."""
+    """`sequential`, plant first: the Gauss-Seidel emulation bit for bit; 2.3e-4 rad from the master."""
     seq = build(work, description(*local, "LoopSeq.fmu", sequential=True))
     r = simulate(seq)
     assert max_diff(r, emulate(*local, "gauss_seidel"), RECORD) <= 1e-12
+    print(f"sequential container: max |dq| vs master {diffs(r, master_run)} rad, late error {late_error(r)} rad")
+    assert max_diff(r, master_run) < 5e-4
     assert late_error(r) < THRESHOLD
 
 
@@ -368,12 +377,17 @@ def test_controller_first_runs_and_tracks(work, local, parallel_run):
 
 def test_controller_mode_through_the_container(local, parallel, parallel_run, plant_fmu, controller_fmu):
     """`ifsmcontroller.mode` = 3 (ISM) set on the container reaches the controller: the result
-    moves by 0.0198 rad from IFSM, equals the emulation with mode = 3 bit for bit, and is 4.2e-3 rad
+    moves by 0.036 rad from IFSM, equals the emulation with mode = 3 bit for bit, and is 6.2e-3 rad
     from the master's ISM run."""
     r = simulate(parallel, start_values={"ifsmcontroller.mode": ISM})
+    ism = master(plant_fmu, controller_fmu, controller_start={"mode": ISM})
+    print(
+        f"ISM in the container: {max_diff(r, parallel_run):.2e} rad from IFSM, {max_diff(r, ism):.2e} from the "
+        f"master's ISM; late error t >= 6 s {late_error(r, 6.0):.4f} (master {late_error(ism, 6.0):.4f}) rad"
+    )
     assert max_diff(r, parallel_run) > 5e-3
     assert max_diff(r, emulate(*local, "jacobi", controller_ints={"mode": ISM})) <= 1e-12
-    assert max_diff(r, master(plant_fmu, controller_fmu, controller_start={"mode": ISM})) < 1e-2
+    assert max_diff(r, ism) < 1e-2
 
 
 def test_fmpy_validate(work, local, parallel):

@@ -353,8 +353,9 @@ def test_fmpy_runs_the_ssp_with_a_one_step_delay(fmpy_result, master, links, pla
     # controller sees it: no torque kick, and only the one-step delay is left.
     assert max(float(np.max(np.abs(fmpy_result[n]))) for n in ("tau0", "tau_m1", "tau_m2")) < 200.0  # N.m
     dev = deviation(fmpy_result, master, first=1)
-    assert np.all(dev <= DELAY_TOLERANCE), dev
     late = late_error(fmpy_result, master, first=1)
+    print(f"FMPy simulate_ssp: max |dq| vs master {dev} rad, late error {late} (master {master_late_error(master)})")
+    assert np.all(dev <= DELAY_TOLERANCE), dev
     assert np.all(late < THRESHOLD), late  # still tracks at the paper's level
     assert np.all(np.abs(late - master_late_error(master)) <= LATE_TOLERANCE), late
 
@@ -411,9 +412,10 @@ def test_ecos_runs_the_ssp_with_a_one_step_delay(ecos_result, master, links, pla
         np.testing.assert_allclose(ecos_result[n][1:], emulated[n], rtol=0, atol=EXACT, err_msg=n)
         assert ecos_result[n][0] == master[n][0]
     dev = deviation(ecos_result, master)
+    late = late_error(ecos_result, master)
+    print(f"ecos: max |dq| vs master {dev} rad, late error {late} rad")
     assert np.all(dev <= DELAY_TOLERANCE), dev
     assert np.all(dev > 0)  # the delay is there
-    late = late_error(ecos_result, master)
     assert np.all(late < THRESHOLD), late
     assert np.all(np.abs(late - master_late_error(master)) <= LATE_TOLERANCE), late
 

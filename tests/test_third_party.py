@@ -16,14 +16,13 @@ tests/third_party/ and wired by name by our master (spacerobot.cosim), unchanged
       stiffnesses scaled by s approaches it as 1/s (an independent check of the physics
       of both: measured worst |Δq| 7.5e-4 rad at s = 100 and 7.3e-6 rad at s = 10⁴);
     - the controller treats it exactly as it treats ours in the same limit: the closed
-      loop on it and on our FMU at s = 1000 agree to 4.3e-5 rad over the 10 s scenario,
+      loop on it and on our FMU at s = 1000 agree to 1.8e-5 rad over the 10 s scenario,
       and the first command (same measured state) is identical;
-    - the law's tracking there is a finding, not a pass mark: q0 and q1 meet the paper's
-      0.0199 rad after 5.6 s, but q2 lags the reference by up to 0.031 rad in the
-      high-acceleration phases and stays within 0.0199 rad only after 8.53 s (on the
-      flexible plant: 0.0076 rad after 5.6 s). The bounds below are those measurements
-      with a margin. At s = 10 and 100 the loop with the paper's (flexible) nominal model
-      diverges, like the stiffer-nominal-EI2 case of docs/RESULTS.md.
+    - the law tracks there at the paper's level: max |e_i| after 5.6 s 0.00045 / 0.0026 /
+      0.0139 rad, |e2| below 0.0199 rad from 1.51 s on (the paper's law, kappa = 1 and the
+      printed gains, left q2 lagging by up to 0.031 rad until 8.53 s: a rigid plant is a
+      plant infinitely stiffer than the controller's nominal model, where the robust
+      elastic compensation of the defaults helps, docs/CONTROLLER.md).
 """
 
 import importlib.util
@@ -157,12 +156,12 @@ def test_our_controller_drives_the_independent_rigid_plant(plant_fmu, controller
     # Same measured state at t = 0, same command.
     for n in ("tau0", "tau_m1", "tau_m2"):
         assert rigid[n][0] == ours[n][0]
-    # The same closed loop in the same limit (measured 4.3e-5 rad).
+    # The same closed loop in the same limit (measured 1.8e-5 rad).
     gap = max(np.max(np.abs(rigid[n] - ours[n])) for n in ("q0", "q1", "q2"))
     assert gap < 2e-4, gap
-    # Tracking (the finding in the module docstring): q0, q1 at the paper's level after 5.6 s;
-    # q2 within 0.05 rad (measured 0.031) and within 0.0199 rad after 9 s (measured 8.53 s).
+    # Tracking at the paper's level after 5.6 s (measured 0.00045 / 0.0026 / 0.0139 rad).
     late = rigid.time >= LATE
     e = [np.max(np.abs(rigid[f"e{i}"][late])) for i in range(3)]
-    assert e[0] < THRESHOLD and e[1] < THRESHOLD and e[2] < 0.05, e
-    assert np.max(np.abs(rigid["e2"][rigid.time >= 9.0])) < THRESHOLD
+    above = rigid.time[np.abs(rigid["e2"]) >= THRESHOLD]
+    print(f"rigid plant vs ours at s = 1000: {gap:.2e} rad; late error {e} rad; |e2| < 0.0199 from {above[-1]:.2f} s")
+    assert max(e) < THRESHOLD, e
