@@ -167,6 +167,17 @@ impl Robot {
         self.derivative_with(y, u, Self::mass_and_bias)
     }
 
+    /// [`Self::derivative`] after [`Self::check_domain`], at time t: the right-hand side
+    /// that the plant FMU and [`crate::scenario`] integrate, its error the message a failed
+    /// step reports ("at t = … s: …", naming the variable).
+    #[inline]
+    pub fn checked_derivative(&self, t: f64, y: &State, u: &Inputs) -> Result<State, String> {
+        self.check_domain(y)
+            .map_err(|e| format!("at t = {t} s: {e}"))?;
+        self.derivative(y, u)
+            .map_err(|e| format!("at t = {t} s: {e}"))
+    }
+
     /// [`Self::derivative`] with D and h by [`Self::mass_and_bias_by_particles`]: the
     /// reference for the generated code's tests and benchmarks.
     pub fn derivative_by_particles(&self, y: &State, u: &Inputs) -> Result<State, DynamicsError> {

@@ -335,12 +335,7 @@ impl ClosedLoop {
             if y.iter().any(|v| !v.is_finite()) {
                 return Ok(State::repeat(f64::NAN));
             }
-            robot
-                .check_domain(y)
-                .map_err(|e| format!("at t = {tau} s: {e}"))?;
-            robot
-                .derivative(y, &u)
-                .map_err(|e| format!("at t = {tau} s: {e}"))
+            robot.checked_derivative(tau, y, &u)
         };
         let plant_end = |message| End::Plant { t, message };
         let y1 = match self.plant.advance(rhs, t, y, t + h) {

@@ -196,14 +196,7 @@ impl Model for Plant {
         // The integrator never evaluates f at a non-finite trial state (it rejects the
         // trial step and retries smaller). A finite state outside the model's domain ends
         // the step where it happens, naming the variable.
-        let rhs = |tau: f64, y: &State| {
-            robot
-                .check_domain(y)
-                .map_err(|e| format!("at t = {tau} s: {e}"))?;
-            robot
-                .derivative(y, &u)
-                .map_err(|e| format!("at t = {tau} s: {e}"))
-        };
+        let rhs = |tau: f64, y: &State| robot.checked_derivative(tau, y, &u);
         let dy0 = last_stage
             .as_ref()
             .and_then(|s| s.derivative_at(&self.y, &self.inputs));
