@@ -4,8 +4,9 @@ PYTHON ?= python3
 PY      = $(VENV)/bin/python
 CARGO  ?= cargo
 
-.PHONY: demo test setup tools fmus rust-test pytest bench figures sweep tune clean memcheck fuzz fuzz-ci fuzz-build \
-        lint dist dist-tools test-dist
+.PHONY: demo test setup tools fmus rust-test pytest bench figures sweep tune clean lint
+.PHONY: memcheck fuzz fuzz-ci fuzz-build
+.PHONY: dist dist-tools test-dist  # dist/ is also a folder: without this `make dist` would do nothing
 
 ## tools: importers the tests run that are not Python packages: the Rust fmi-sim
 ## (tests/test_fmi_sim.py), installed into .tools/ (a few minutes' build, once)

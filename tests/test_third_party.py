@@ -162,6 +162,6 @@ def test_our_controller_drives_the_independent_rigid_plant(plant_fmu, controller
     # Tracking at the paper's level after 5.6 s (measured 0.00045 / 0.0026 / 0.0139 rad).
     late = rigid.time >= LATE
     e = [np.max(np.abs(rigid[f"e{i}"][late])) for i in range(3)]
-    above = rigid.time[np.abs(rigid["e2"]) >= THRESHOLD]
+    above = rigid.time[np.abs(rigid["e2"]) >= THRESHOLD]  # e2(0) = -0.1 rad: never empty
     print(f"rigid plant vs ours at s = 1000: {gap:.2e} rad; late error {e} rad; |e2| < 0.0199 from {above[-1]:.2f} s")
     assert max(e) < THRESHOLD, e
