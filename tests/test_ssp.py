@@ -1,5 +1,5 @@
 """The closed loop as an SSP 1.0 system, dist/FlexibleSpaceRobot_IFSM.ssp (written by
-`cargo run --release -p packaging`, packaging/src/ssp.rs), run by FMPy and ecospy.
+`cargo run --release -p packaging`, packaging/src/ssp/mod.rs), run by FMPy and ecospy.
 
 What is compared, and why the tolerances are what they are:
 

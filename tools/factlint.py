@@ -4,8 +4,8 @@
 Four rules over the files git tracks:
 
 - ``stale-path``: every repository path cited in code, comments and docs exists, from the
-  repository's root or from a folder above the citing file (``src/x.rs`` in
-  ``flexrobot/Cargo.toml`` is ``flexrobot/src/x.rs``).
+  repository's root or from a folder above the citing file (a crate's files may cite
+  ``src/...`` from the crate's folder).
 - ``measured-figure``: no measured figure in a Rust comment (``//``, ``///``, ``//!``) or a
   Python comment or docstring. Figures live in ``docs/`` and are cited from there. What
   counts as measured is what only a run can give: a percentage with decimals, a time in

@@ -3,7 +3,7 @@
 //! and the scores of docs/RESULTS.md.
 //!
 //! It repeats, call for call, what the two FMUs do under the Gauss–Seidel master of
-//! `tests/cosim.py` (exchange at t_k, then step both):
+//! `python/spacerobot/cosim.py` (exchange at t_k, then step both):
 //!
 //! - plant: Dormand–Prince 5(4) at rtol 1e-8, atol 1e-10 (the plant FMU's defaults), the
 //!   step size carried across communication steps, a non-finite trial state handed back as
@@ -14,13 +14,13 @@
 //!   across each step by RK4 with 1 ms substeps with the measured state held; its clock
 //!   set as the FMU's, t_k + h after the step from t_k.
 //!
-//! Checked against the two FMUs through FMPy (`tests/cosim.py`, paper scenario, 10 s):
+//! Checked against the two FMUs through FMPy (`python/spacerobot/cosim.py`, paper scenario, 10 s):
 //! every state and torque bit for bit identical, at the defaults and with nominal EI2
 //! ×1.2 (same discard at 6.777 s).
 //!
 //! The scores: "tracks" = every |e_i| < 0.0199 rad at every communication point of
-//! \[5.6 s, end\] (the paper's IFSM system convergence bound, `tests/reproduce.py`) and the
-//! run reached its end; peaks of |q_b|, |σ_k|, |δ_kj| and |τ| over the whole run.
+//! \[5.6 s, end\] (the paper's IFSM system convergence bound,
+//! `python/spacerobot/reproduce.py`) and the run reached its end; peaks of |q_b|, |σ_k|, |δ_kj| and |τ| over the whole run.
 
 use crate::controller::{Command, Controller, ControllerError, ControllerGains, Hybrid, Mode};
 use crate::integrate::{IntegrateError, Integrator, Method, Tolerances};
@@ -368,7 +368,7 @@ impl ClosedLoop {
 /// How the master couples the two FMUs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Coupling {
-    /// `tests/cosim.py`: at t_k read the plant, set the controller's inputs, read its
+    /// `python/spacerobot/cosim.py`: at t_k read the plant, set the controller's inputs, read its
     /// command, set the plant's inputs, then step both: no delay. The controller's inputs
     /// hold the plant's initial state at exit-initialisation.
     GaussSeidel,

@@ -30,7 +30,7 @@ impl Spread {
         lengths: 0.02,
         others: 0.2,
     };
-    /// All 14 within ±20 % (`tests/sweep.py`'s draws).
+    /// All 14 within ±20 % (`python/spacerobot/sweep.py`'s draws).
     pub const ALL_20: Spread = Spread {
         lengths: 0.2,
         others: 0.2,

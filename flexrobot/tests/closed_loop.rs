@@ -1,6 +1,6 @@
 //! The controller closed around the plant in pure Rust (no FMI, `flexrobot::scenario`):
 //! 1 ms zero-order hold of the command, the plant integrated by Dormand–Prince, the hybrid
-//! trajectory by RK4, as the two FMUs do under `tests/cosim.py`.
+//! trajectory by RK4, as the two FMUs do under `python/spacerobot/cosim.py`.
 
 use flexrobot::controller::Mode;
 use flexrobot::scenario::{Metrics, Scenario, TRACKING_THRESHOLD};

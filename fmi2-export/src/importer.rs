@@ -193,8 +193,8 @@ impl Wires {
 }
 
 /// A plant and a controller wired by name and stepped as our reference master does
-/// (`tests/cosim.py`): at each communication point, plant outputs → controller inputs,
-/// controller outputs (direct feedthrough) → plant inputs, then both step.
+/// (`python/spacerobot/cosim.py`): at each communication point, plant outputs → controller
+/// inputs, controller outputs (direct feedthrough) → plant inputs, then both step.
 pub struct ClosedLoop<'a> {
     /// The plant instance.
     pub plant: Slave<'a>,

@@ -9,7 +9,8 @@
 //! flexrobot-robustness eig    [OPTIONS]          modes of the loop linearised at rest at --at
 //!
 //! --mode ifsm|ifsm-nv|ism|ism-nv    the law (default ifsm)
-//! --coupling C                      gauss-seidel (tests/cosim.py, default); jacobi (step, then
+//! --coupling C                      gauss-seidel (the master of
+//!                                   python/spacerobot/cosim.py, default); jacobi (step, then
 //!                                   copy; connectors start at the outputs after initialisation,
 //!                                   the controller initialised on its start values); jacobi-zero
 //!                                   (every connector starts at 0: FMPy's SSP runner);
@@ -32,6 +33,7 @@
 //!
 //! Prints one line per run (single, oat) or a summary (draws): the share that tracks
 //! (completed and every |e_i| < 0.0199 rad on 5.6–10 s) and the peaks.
+#![forbid(unsafe_code)]
 
 use flexrobot::controller::{ControllerGains, Mode};
 use flexrobot::linearisation::{LoopMode, closed_loop_modes};
