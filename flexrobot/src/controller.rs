@@ -87,9 +87,11 @@ impl Default for ControllerGains {
     /// The tuned defaults (docs/CONTROLLER.md, "defaults"): the robust elastic compensation
     /// κ = 0.75, K1 = K2 = 2, Q_s = diag(5e3, 1, 1, 0.6), the fixed-time gains γ1 = 110,
     /// β1 = 3, γ2 = 1.5, β2 = 6 (the paper's exponents), re-anchoring at 0.1 rad; K_c, Q_f,
-    /// R_s, R_f and ISM's gains as in [`ControllerGains::paper_law`]. At the nominal model
-    /// max|q_b| = 0.01435 m and |e| ≤ 0.0129 rad on 5.6–10 s; 96.7 % of 1000 nominal models
-    /// with lengths within ±2 % and the other 11 parameters within ±20 % track.
+    /// R_s, R_f and ISM's gains as in [`ControllerGains::paper_law`]. At the nominal model they
+    /// meet the paper's bounds on max|q_b| and on |e| on 5.6–10 s (docs/RESULTS.md, claims
+    /// table, rows 10 and 12), and most nominal models with lengths within ±2 % and the other
+    /// 11 parameters within ±20 % track (the shares on 1000 draws: docs/CONTROLLER.md,
+    /// "Robustness to the nominal model", and docs/RESULTS.md, "Drawn nominal models").
     fn default() -> Self {
         Self {
             fixed_time: FixedTimeGains {

@@ -1,7 +1,8 @@
 //! The default controller against the paper's reachable claims (Sec. 5) and against a
 //! wrong nominal model: lengths within ±2 % (measured on a real robot), the other 11
 //! parameters within ±20 % (estimated), drawn by `flexrobot::uncertainty`.
-//! docs/CONTROLLER.md and /work/notes/ctrl.md hold the numbers on 1000 draws.
+//! docs/CONTROLLER.md ("Robustness to the nominal model") and docs/RESULTS.md ("Drawn
+//! nominal models through the FMUs") hold the numbers on 1000 draws.
 
 use flexrobot::controller::ControllerGains;
 use flexrobot::params::SPECS;
@@ -28,7 +29,8 @@ fn one_scaled(name: &str, factor: f64) -> Params {
 #[test]
 fn the_defaults_meet_the_paper_bounds_at_the_nominal_model() {
     let m = Scenario::default().metrics().unwrap();
-    // Measured: late |e| 0.0129 / 0.0033 / 0.0031 rad, max |q_b| 0.01435 m, max |τ| 97 N·m.
+    // The measured late |e|, max |q_b| and max |τ|: docs/RESULTS.md (claims table, rows 10
+    // and 12; "Initial torques and peaks").
     assert!(m.tracks(), "{m:?}");
     assert!(m.late_error() < 0.016, "{m:?}"); // the paper's 0.0199 rad with a margin
     assert!(m.max_qb < 0.0146, "{m:?}"); // the paper's 0.015 m with a margin
@@ -37,7 +39,8 @@ fn the_defaults_meet_the_paper_bounds_at_the_nominal_model() {
 
 #[test]
 fn the_defaults_track_on_most_nominal_models_of_the_goal_set() {
-    // 100 draws of seed 0 (the first tenth of the 1000 on which 96.7 % track).
+    // 100 draws of seed 0: the first tenth of the 1000 whose share that tracks is in
+    // docs/CONTROLLER.md ("Robustness to the nominal model", the defaults on the goal set).
     let tracks = (0..100)
         .filter(|i| {
             let nominal = scaled(&Params::default(), &factors(0, *i, &Spread::GOAL));

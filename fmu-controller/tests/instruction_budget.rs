@@ -10,7 +10,8 @@
 //! variable); the per-step cost is the difference divided by 2N, so loading, instantiation
 //! and initialisation cancel. Figures in docs/PERFORMANCE.md. The counts repeat to a few
 //! instructions from run to run; another rustc, LLVM or C library can move them by a few
-//! per cent (the closed loop is 1.6 % under its budget), which is then a reason to look.
+//! per cent (the closed loop's margin under its budget: docs/PERFORMANCE.md, "Instruction
+//! budget per 1 ms communication step"), which is then a reason to look.
 
 #[path = "native_master/mod.rs"]
 mod native_master;
