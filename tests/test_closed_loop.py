@@ -232,7 +232,7 @@ def test_master_reports_a_user_bound(master):
 
 def test_ifsm_at_its_defaults_meets_the_papers_bounds(master):
     """IFSM at the defaults: |e_i| < 0.0199 rad for t >= 5.6 s and |q_b| <= 0.015 m, the
-    paper's claims (measured: 0.0129 / 0.0033 / 0.0031 rad, 0.01435 m; docs/RESULTS.md)."""
+    paper's claims (the measured figures: docs/RESULTS.md, claims table, rows 10 and 12)."""
     r = run(master, mode=1)
     assert r.outcome.ok, r.outcome
     assert r.time[-1] == pytest.approx(10.0) and len(r.time) == 10001
@@ -246,14 +246,15 @@ def test_ifsm_at_its_defaults_meets_the_papers_bounds(master):
     for i in range(3):
         assert np.max(np.abs(r[f"e{i}"] - (r[f"q{i}"] - r[f"qd{i}"]))) < 1e-12
     assert abs(r["e0"][0] - 0.5) < 1e-12  # starts at the paper's initial configuration
-    assert 50 < max(abs(r[n][0]) for n in ["tau0", "tau_m1", "tau_m2"]) < 200  # N.m: moderate initial torque (≈ 97)
+    # N.m: a moderate initial torque (the measured one: docs/RESULTS.md, "Initial torques and peaks")
+    assert 50 < max(abs(r[n][0]) for n in ["tau0", "tau_m1", "tau_m2"]) < 200
 
 
 def test_the_papers_law_stays_available(master):
     """The paper's law (kappa = 1: the full c1 of Eq. (18), the printed fixed-time gains, no
-    re-anchoring; PAPER_LAW) reproduces the first results: it tracks, with |q_b| 0.0158 m
-    above the paper's 0.015 m, and fails with a nominal EI2 20 % stiffer, where the defaults
-    track (test below)."""
+    re-anchoring; PAPER_LAW) reproduces the first results: it tracks, with |q_b| above the
+    paper's 0.015 m (docs/RESULTS.md, "Why not, where not", 2), and fails with a nominal EI2
+    20 % stiffer, where the defaults track (test below)."""
     r = run(master, mode=1, **PAPER_LAW)
     assert r.outcome.ok, r.outcome
     assert max(late_error(r)) < THRESHOLD, late_error(r)
@@ -304,11 +305,11 @@ def jacobi_loop(plant_fmu, controller_fmu, connectors, **controller):
 def test_a_jacobi_master_tracks_whatever_the_connectors_start_at(plant_fmu, controller_fmu, connectors):
     """Initialised on its start values or on zeros (the LQR designs use the design
     configuration, design_q0..2, not the inputs), stepped and then copied (a one-step delay),
-    the loop tracks with moderate torques (measured: late error 0.0129 rad both, peak 87 and
-    101 N.m): the hybrid trajectory is re-anchored on the plant's state where the start-up
-    values put it off (docs/CONTROLLER.md). Without re-anchoring (reanchor = 0) the
-    zero-connector start drives the torques to 1.8e5 N.m and link 2 out of the beam model
-    at 0.61 s."""
+    the loop tracks with moderate torques: the hybrid trajectory is re-anchored on the plant's
+    state where the start-up values put it off (docs/CONTROLLER.md). Without re-anchoring
+    (reanchor = 0) the zero-connector start drives the torques far beyond 200 N.m and link 2
+    out of the beam model. The measured late errors, peaks and time of failure:
+    docs/RESULTS.md ("Start-up under a Jacobi master")."""
     late, peak, ok = jacobi_loop(plant_fmu, controller_fmu, connectors)
     assert ok and late < THRESHOLD and peak < 200.0, (late, peak, ok)
     if connectors == "zero":
@@ -341,7 +342,8 @@ def test_tau_max_clips_each_channel_and_is_off_by_default(controller_fmu, master
     """tau_max0, tau_max_m1, tau_max_m2 [N.m] saturate each channel (0, the default, is off).
     A nonsense step (every state 0, re-anchoring off) asks for hundreds of N.m or more; with
     limits the command is exactly the limit with the unlimited command's sign. Limits above
-    the paper's peak torque (96.6 N.m) leave the paper's run unchanged bit for bit."""
+    the peak torque of the paper's scenario (docs/RESULTS.md, "Initial torques and peaks")
+    leave the paper's run unchanged bit for bit."""
     limits = np.array([50.0, 60.0, 70.0])
     free = command_after_a_nonsense_step(controller_fmu, reanchor=0.0)
     assert np.all(np.abs(free) > limits), free
@@ -366,8 +368,9 @@ def test_trajectory_from_inputs_tracks_the_fed_reference(master):
     """trajectory = Inputs: q_d, q̇_d, q̈_d come from the ref_* inputs, each its own input.
     Fed the paper's trajectory, the loop tracks it like trajectory = Paper; it differs only
     in that the reference is held over each communication step inside the hybrid
-    generator's integration (measured: 2.3e-5 rad at most). A wrong ref_q0_dot (0) moves
-    the run by 0.22 rad: every reference input is used."""
+    generator's integration. A wrong ref_q0_dot (0) moves the run by far more: every
+    reference input is used. The measured gaps: docs/RESULTS.md ("Trajectory from the
+    inputs")."""
     signals = {name: (lambda t, k=k: paper_reference(t)[k]) for k, name in enumerate(REF_INPUTS)}
     start = {"controller": {"mode": "IFSM", "trajectory": "Inputs"}}
     r = master.run(stop_time=10.0, step=1e-3, start_values=start, record=RECORD + REF_INPUTS, signals=signals)
@@ -388,7 +391,7 @@ def test_trajectory_from_inputs_tracks_the_fed_reference(master):
 def test_ism_at_its_defaults_tracks_after_6_s(master):
     """ISM at the FMU's defaults (the paper's lambda = 1, epsilon = 2, boundary layer 0.02 rad/s):
     |e_i| < 0.0199 rad for t >= 6 s, the paper's ISM system convergence bound "< 6 s"
-    (measured 0.0147 / 0.0056 / 0.0184 rad; q2 settles at 5.04 s)."""
+    (the measured errors and settling times: docs/RESULTS.md, claims table, rows 4-6 and 11)."""
     r = run(master, mode=3)
     assert r.outcome.ok, r.outcome
     assert max(late_error(r, after=6.0)) < THRESHOLD, late_error(r, after=6.0)
