@@ -1,7 +1,7 @@
 """FlexibleSpaceRobot.fmu run by a second importer: the Rust `fmi-sim` (crates.io, rust-fmi).
 
-fmi-sim is installed with `cargo install fmi-sim --locked --version 0.7.0` (the numbers
-below are this version's behaviour); the binary is taken from $FMI_SIM (only), else PATH,
+fmi-sim is installed with `cargo install fmi-sim --locked --version 0.7.0` (what
+follows is this version's behaviour); the binary is taken from $FMI_SIM (only), else PATH,
 else ~/.cargo/bin. If it is missing every test here FAILS with the install line (it is a
 test dependency, not an optional one).
 
@@ -16,41 +16,39 @@ What fmi-sim 0.7.0 does (read from its source, confirmed by the tests below):
   of each Euler step; a repeated time in the input CSV is an input event (the row at the
   event time is recorded twice: before and after).
 
-What is compared, and why the tolerances are what they are:
+What is compared, and why the tolerances are what they are (the measured figures, which
+`pytest tests/test_fmi_sim.py -s` prints, are in docs/INTEROP.md, "fmi-sim"):
 
 1. CS, constant torques (tau0 = 0, tau_m1 = 2 N.m from an input CSV), bent link
    delta11 = 0.01 and the parameter k_b = 400 as start values (k_b reaches the FMU: the
-   default k_b moves the states by 1.1e-2 within 0.5 s), 3 s at 1 ms, tolerance 1e-10:
+   default k_b gives another trajectory within 0.5 s), 3 s at 1 ms, tolerance 1e-10:
    against our own fixed-step loop over the same FMU (spacerobot.plant Slave, the calls of
-   spacerobot.cosim's Master) the 20 states and the energy agree BITWISE (measured max
-   difference 0.0): same binary, same calls, same step sizes. Allowed: 1e-12.
-   Against FMPy's simulate_fmu the difference is measured 4.2e-13 (positions), 4.3e-12
-   (velocities), 8.3e-13 J (energy): FMPy's step is (k+1)h - kh, off from h by an ulp,
-   which moves the FMU's error-controlled Dormand-Prince steps — an effect far inside
-   rtol 1e-10; allowed 1e-9.
+   spacerobot.cosim's Master) the 20 states and the energy agree BITWISE: same binary,
+   same calls, same step sizes. Allowed: 1e-12.
+   Against FMPy's simulate_fmu they differ slightly: FMPy's step is
+   (k+1)h - kh, off from h by an ulp, which moves the FMU's error-controlled
+   Dormand-Prince steps — an effect far inside rtol 1e-10; allowed 1e-9.
 2. CS inputs between communication points: a ramp input is sampled at t_k and held —
    bitwise equal to our loop setting u(t_k); sampling at t_k + h/2 instead differs by
-   2.8e-4 rad (so the comparison can tell the two apart).
+   more than 1e-4 rad (so the comparison can tell the two apart).
 3. CS input step given as two CSV rows at the same time t = 0.5: fmi-sim sets the value
    BEFORE the step at t = 0.5 (left limit; its CS loop calls apply_input(after_event =
    false)), so the new torque acts from 0.501: bitwise equal to our loop switching at
-   0.501, and 2.0e-2 (rad/s) off the switch at 0.5 — which is what FMPy does (FMPy ==
-   switch at 0.5 to 3e-15). A one-communication-step delay of input discontinuities.
+   0.501, and more than 1e-2 off the switch at 0.5 — which is what FMPy does (FMPy ==
+   switch at 0.5, asserted to 1e-12). A one-communication-step delay of input discontinuities.
 4. ME with fmi-sim's explicit Euler against the CS solution at tolerance 1e-12 (whose own
    error is orders below the Euler errors), 0.5 s of scenario 1: Euler is first order, so
-   the error halves with the step — measured for h = 5e-5 -> 2.5e-5 -> 1.25e-5 s: positions
-   2.29e-4, 1.15e-4, 5.72e-5 rad (ratios 2.00, 2.00), velocities 1.07e-2, 4.96e-3,
-   2.39e-3 (ratios 2.16, 2.07: the stiff link modes are still approaching the asymptotic
-   regime) — and the Richardson combination 2 x(h/2) - x(h) is second order (ratios 4.7)
-   and lands on the CS trajectory (1.0e-6 rad, 2.2e-4 rad/s). This cannot come out by
-   accident: it needs fmi-sim's Euler, its input handling and our ME derivatives to be
-   right. The tolerances are the measured ratios with a margin. The stiff, undamped link
-   modes make forward Euler unstable at the plant's default 1 ms step (errors ~1e4 rad
-   after 1 s) and inaccurate at 1e-4 s (1.4e-3 rad, 0.11 rad/s after 1 s): for ME through
+   the error halves with the step, h = 5e-5 s halved twice (`hs`; positions at ratio 2;
+   velocities a little above it: the stiff link modes are still approaching the
+   asymptotic regime) — and the Richardson combination 2 x(h/2) - x(h) is second order
+   and lands on the CS trajectory. This cannot come out by accident: it needs fmi-sim's
+   Euler, its input handling and our ME derivatives to be right. The tolerances are the
+   measured ratios with a margin. The stiff, undamped link modes make forward Euler
+   unstable at the plant's default 1 ms step and inaccurate at 1e-4 s: for ME through
    fmi-sim use --output-interval <= 5e-5 (it is also the Euler step).
 5. ME input event (the same step at 0.5): the Richardson-extrapolated Euler solution
-   (h = 5e-5, 2.5e-5) is 8.9e-6 from the CS switch at 0.5 and 2.0e-2 from the switch at
-   0.501 — in ME fmi-sim handles the event at the right time.
+   (h = 5e-5 s and its half) is within 1e-4 of the CS switch at 0.5 and more than 1e-2
+   from the switch at 0.501 — in ME fmi-sim handles the event at the right time.
 """
 
 import functools
@@ -270,13 +268,14 @@ def test_model_exchange_euler_converges_to_co_simulation(fmi_sim, plant_fmu, tmp
             + f"; ratios {err[0][i] / err[1][i]:.2f}, {err[1][i] / err[2][i]:.2f}; "
             f"Richardson {rich[0][i]:.2e}, {rich[1][i]:.2e} (ratio {rich[0][i] / rich[1][i]:.2f})"
         )
+    # The bounds are margins over the measured ratios and errors in docs/INTEROP.md (fmi-sim, ME).
     for a, b in zip(err, err[1:]):
-        assert 1.9 <= a[0] / b[0] <= 2.1  # first order (measured 2.00, 2.00)
-        assert 1.9 <= a[1] / b[1] <= 2.3  # the stiff modes' velocities approach it (2.16, 2.07)
+        assert 1.9 <= a[0] / b[0] <= 2.1  # first order
+        assert 1.9 <= a[1] / b[1] <= 2.3  # the stiff modes' velocities approach it
     for i in (0, 1):
-        assert 3.5 <= rich[0][i] / rich[1][i] <= 5.5  # the extrapolation is second order (4.7, 4.7)
-    assert rich[1][0] <= 0.05 * err[2][0] and rich[1][1] <= 0.15 * err[2][1]  # measured 0.018, 0.09
-    assert err[2][0] <= 1e-4 and err[2][1] <= 5e-3  # measured 5.7e-5, 2.4e-3
+        assert 3.5 <= rich[0][i] / rich[1][i] <= 5.5  # the extrapolation is second order
+    assert rich[1][0] <= 0.05 * err[2][0] and rich[1][1] <= 0.15 * err[2][1]
+    assert err[2][0] <= 1e-4 and err[2][1] <= 5e-3
 
 
 def test_model_exchange_handles_the_input_step_as_an_event(fmi_sim, plant_fmu, tmp_path):
