@@ -11,7 +11,7 @@ be listed FIRST (see below). `fmpy.simulate_fmu` then simulates the container wi
 communication step (`output_interval`) of 1 ms; the internal step is 1 ms too.
 
 Coupling semantics, established here against plain-FMPy emulations that reproduce the
-container BIT FOR BIT (measured max difference 0.0 on every recorded signal over 10 s):
+container BIT FOR BIT (on every recorded signal over 10 s; docs/INTEROP.md, "Coupling"):
 
 - default ("parallel", also with `mt`): a Jacobi scheme. At each internal step both
   FMUs get the link buffers filled after the previous step, both doStep, then both
@@ -19,7 +19,8 @@ container BIT FOR BIT (measured max difference 0.0 on every recorded signal over
   doStep, so the plant's torque over [t_k, t_k+h] is tau(t_k, z_k, x(t_k - h)): a
   one-step delay of the measured state (time and hybrid-generator state are current).
   Our master has no delay (tau(t_k, z_k, x(t_k))). `mt` runs the two doSteps in threads
-  and gives the identical result (bit for bit), ~3x slower here (thread hand-offs at 1 ms).
+  and gives the identical result (bit for bit), slower here (thread hand-offs at 1 ms;
+  docs/INTEROP.md, "fmucontainer").
 - `sequential` with the plant first: Gauss-Seidel (plant steps, its outputs go to the
   controller, which then steps): the torque uses x(t_k), but the controller's hybrid
   generator integrates [t_k, t_k+h] with x(t_k+h) instead of x(t_k). No option of the
@@ -31,22 +32,24 @@ container BIT FOR BIT (measured max difference 0.0 on every recorded signal over
   trajectory is re-anchored on the plant's state at the first evaluation that sees it, so
   the run equals the plant-first container's bit for bit.
 
-Tolerances (measured on this machine, FMPy 0.3.32, toolbox 2.0, paper scenario: IFSM,
-10 s, 1 ms):
-- container vs emulation: 0.0 measured; asserted <= 1e-12 (only the call sequence
+Tolerances (FMPy 0.3.32, toolbox 2.0, paper scenario: IFSM, 10 s, 1 ms; the measured
+figures, which `pytest tests/test_fmucontainer.py -s` prints, are in docs/INTEROP.md,
+"Coupling" and "fmucontainer"):
+- container vs emulation: bit for bit; asserted <= 1e-12 (only the call sequence
   matters, the FMU binaries are the same).
-- parallel container vs master: max |dq0|, |dq1|, |dq2| = 6.4e-4, 6.3e-4, 6.6e-4 rad:
-  asserted < 2.5e-3 and > 1e-4 (the delay is real). First nonzero difference at t = 2 ms
-  (the first two plant steps use the same torques). Tracking error max_i |q_i - qd_i| for
-  t >= 5.6 s: 0.0125 rad (container) vs 0.0129 rad (master), both under the paper's
+- parallel container vs master: max |dq0|, |dq1|, |dq2| asserted > 1e-4 (the delay is
+  real) and < DELAY_LIMIT (a margin over the one-step delay's effect). First nonzero
+  difference at t = 2 ms (the first two plant steps use the same torques). Tracking error
+  max_i |q_i - qd_i| for t >= 5.6 s: container and master both under the paper's
   0.0199 rad; asserted |diff| < 1e-3.
-- sequential (plant first) vs master: max |dq| = 2.3e-4 rad; asserted < 5e-4.
+- sequential (plant first) vs master: max |dq| asserted < 5e-4 (a margin over the
+  measured figure, which is below the parallel container's).
 - parameters: with `auto_parameter` the container exposes every parameter of both FMUs
   as `<fmu id>.<name>` (`ifsmcontroller.mode` as an Integer, the enumeration's values
-  1..4). mode = 3 (ISM) through the container changes q by 0.036 rad (asserted > 5e-3),
-  is reproduced bit for bit by the emulation with mode = 3 set on the bare controller,
-  and differs from the master's ISM run by 6.2e-3 rad (asserted < 1e-2; ISM reacts more
-  to the delay than IFSM).
+  1..4). mode = 3 (ISM) through the container changes q (asserted > 5e-3 rad), is
+  reproduced bit for bit by the emulation with mode = 3 set on the bare controller, and
+  differs from the master's ISM run by more than IFSM does (asserted < 1e-2 rad; ISM
+  reacts more to the delay than IFSM).
 - `fmpy validate`: one problem: the container copies the plant's state outputs with
   initial="exact" but lists every output in ModelStructure/InitialUnknowns (FMI 2.0.2
   Sec. 2.2.8 allows only initial="approx"/"calculated" there). A container that exposes
@@ -82,6 +85,7 @@ QD = ["qd0", "qd1", "qd2"]
 TAU = ["tau0", "tau_m1", "tau_m2"]
 RECORD = Q + QD + TAU
 ISM = 3  # IfsmController's Mode enumeration: IFSM=1, IFSM_NV=2, ISM=3, ISM_NV=4
+DELAY_LIMIT = 2.5e-3  # rad: the parallel container's max |dq| vs the master (see the module docstring)
 
 
 # ---------------------------------------------------------------- helpers
@@ -323,7 +327,7 @@ def test_cli_builds_the_same_container_from_csv(work, local, parallel):
 
 
 def test_parallel_container_is_a_jacobi_loop(local, parallel_run):
-    """The default container = the Jacobi emulation, bit for bit (measured 0.0), over 10 s."""
+    """The default container = the Jacobi emulation, bit for bit, over 10 s."""
     jac = emulate(*local, "jacobi")
     assert len(parallel_run["time"]) == len(jac["time"]) == 10001
     assert max_diff(parallel_run, jac, RECORD) <= 1e-12
@@ -331,7 +335,8 @@ def test_parallel_container_is_a_jacobi_loop(local, parallel_run):
 
 def test_parallel_container_against_master(parallel_run, master_run):
     """One-step delay of the measured state: same q at 0 and 1 ms, different from 2 ms on;
-    max |dq| 6.6e-4 rad measured (< 2.5e-3), tracking after 5.6 s within 1e-3 of the master's."""
+    max |dq| < DELAY_LIMIT (the measured one: docs/INTEROP.md, "Coupling"), tracking after
+    5.6 s within 1e-3 of the master's."""
     c, m = parallel_run, master_run
     assert np.allclose(c["time"], m["time"], rtol=0, atol=1e-9)
     dq = np.max([np.abs(c[q] - m[q]) for q in Q], axis=0)
@@ -339,7 +344,7 @@ def test_parallel_container_against_master(parallel_run, master_run):
     assert c["tau0"][0] == m["tau0"][0] and c["tau0"][1] != m["tau0"][1]
     e_c, e_m = late_error(c), late_error(m)
     print(f"parallel container: max |dq| vs master {diffs(c, m)} rad, late error {e_c} (master {e_m}) rad")
-    assert 1e-4 < max_diff(c, m) < 2.5e-3
+    assert 1e-4 < max_diff(c, m) < DELAY_LIMIT
     assert e_c < THRESHOLD and e_m < THRESHOLD
     assert abs(e_c - e_m) < 1e-3
 
@@ -352,7 +357,8 @@ def test_multithreaded_container_is_identical(work, local, parallel_run):
 
 
 def test_sequential_container_is_gauss_seidel(work, local, master_run):
-    """`sequential`, plant first: the Gauss-Seidel emulation bit for bit; 2.3e-4 rad from the master."""
+    """`sequential`, plant first: the Gauss-Seidel emulation bit for bit; closer to the master
+    than the parallel container (docs/INTEROP.md, "Coupling")."""
     seq = build(work, description(*local, "LoopSeq.fmu", sequential=True))
     r = simulate(seq)
     assert max_diff(r, emulate(*local, "gauss_seidel"), RECORD) <= 1e-12
@@ -367,7 +373,8 @@ def test_controller_first_runs_and_tracks(work, local, parallel_run):
     designs use the design configuration, not the inputs, so initialisation succeeds; the
     hybrid trajectory started on the zero state is re-anchored on the plant's state at the
     first evaluation that sees it (docs/CONTROLLER.md): the run is the plant-first
-    container's, bit for bit (6.6e-4 rad from our master: the one-step delay)."""
+    container's, bit for bit (its difference to our master is the one-step delay:
+    docs/INTEROP.md, "Coupling")."""
     first = build(work, description(*local, "LoopCtrlFirst.fmu", order=("controller", "plant")))
     r = simulate(first)
     assert late_error(r) < THRESHOLD, late_error(r)
@@ -377,8 +384,8 @@ def test_controller_first_runs_and_tracks(work, local, parallel_run):
 
 def test_controller_mode_through_the_container(local, parallel, parallel_run, plant_fmu, controller_fmu):
     """`ifsmcontroller.mode` = 3 (ISM) set on the container reaches the controller: the result
-    moves by 0.036 rad from IFSM, equals the emulation with mode = 3 bit for bit, and is 6.2e-3 rad
-    from the master's ISM run."""
+    moves away from IFSM's, equals the emulation with mode = 3 bit for bit, and stays close to
+    the master's ISM run (the measured figures: docs/INTEROP.md, "Coupling")."""
     r = simulate(parallel, start_values={"ifsmcontroller.mode": ISM})
     ism = master(plant_fmu, controller_fmu, controller_start={"mode": ISM})
     print(
