@@ -24,16 +24,16 @@ What is compared, and why the tolerances are what they are:
   To show that the difference to our master IS that coupling, `jacobi()` below repeats
   it in a plain FMPy loop (start from zeros like FMPy, or from the initial outputs like
   ecos). FMPy's SSP run and ecos (from the .ssp and from a structure built in code) each
-  reproduce their emulation to 1e-12 rad (measured: 0, i.e. bit for bit).
+  reproduce their emulation to 1e-12 rad (bit for bit: docs/INTEROP.md, "Coupling").
 
 - Against our master (paper scenario: IFSM, 1 ms, 10 s): max |q_i - q_i,master| over
-  0-10 s is 5.5e-4 / 6.2e-4 / 6.6e-4 rad (q0/q1/q2) for FMPy, within the 6.6e-4 / 6.2e-4 /
-  1.3e-3 rad first measured for ecos (the delay alone; with the paper's law FMPy's
-  zero start made it 5.0e-3 / 1.1e-2 / 6.3e-2 rad). Tolerance: 3x the ecos figure
-  (DELAY_TOLERANCE). Physically the measure is the paper's tracking level: both SSP
-  loops still track, max |q_i - q_d,i| for t >= 5.6 s stays below 0.0199 rad (measured
-  FMPy 0.0125 / 0.0035 / 0.0032, master 0.0129 / 0.0033 / 0.0030 rad), and the late error
-  differs from the master's by at most LATE_TOLERANCE.
+  0-10 s is the effect of the delay alone, for FMPy and for ecos; with the paper's law,
+  FMPy's zero start added a start-up kick several times larger. Tolerance: 3x the ecos
+  figures first measured (DELAY_TOLERANCE). Physically the measure is the paper's tracking
+  level: both SSP loops still track, max |q_i - q_d,i| for t >= 5.6 s stays below
+  0.0199 rad, and the late error differs from the master's by at most LATE_TOLERANCE.
+  The figures (`pytest tests/test_ssp.py -s` prints them): docs/INTEROP.md, "Coupling"
+  and "Per importer".
 
 - Parameter bindings: FMPy (0.3.32) reads and validates the .ssv but simulate_ssp never
   applies ssd:ParameterBindings; its `parameter_set` argument is applied only to names
@@ -43,8 +43,9 @@ What is compared, and why the tolerances are what they are:
   `integrator` are not applied (it logs "No variable named 'mode' of type int"), and it
   refuses a whole archive whose .ssv holds an ssv:Enumeration value (hence the writer's
   ssv:Integer for Enumerations) or whose .ssd uses other namespace prefixes than
-  ssd/ssc/ssv (it matches prefixed names, not namespaces). Changing k_b from 500 to 300 N/m moves q2 by 2.2e-2 rad,
-  5.6x the delay tolerance, so "applied" and "ignored" are told apart clearly.
+  ssd/ssc/ssv (it matches prefixed names, not namespaces). Changing k_b from 500 to
+  300 N/m moves q2 by several times the delay tolerance (asserted > 3x; docs/INTEROP.md,
+  "ecospy"), so "applied" and "ignored" are told apart clearly.
 
 - ecos extracts every .ssp into $TMPDIR/ecos_ssp_<uuid> and never removes it (0.7.2,
   also after free()); the tests point TMPDIR at a pytest tmp directory. ecos logs each
@@ -87,10 +88,12 @@ SHORT = 2000  # steps of the (FMPy-only) parameter runs, 2 s
 Q = ["q0", "q1", "q2"]
 THRESHOLD = 0.0199  # rad, the paper's tracking level
 LATE = 5.6  # s, the paper's IFSM system convergence time
-EXACT = 1e-12  # rad: an importer against our emulation of its coupling (measured 0)
-# 3x the measured max |q_i - q_i,master| over 0-10 s (see the module docstring).
-DELAY_TOLERANCE = np.array([6.6e-4, 6.2e-4, 1.3e-3]) * 3  # rad: 3x the one-step delay's measured effect
-LATE_TOLERANCE = 1.3e-3  # rad, 3x the measured max |late error - master's late error| (4.4e-4)
+EXACT = 1e-12  # rad: an importer against our emulation of its coupling (bit for bit: docs/INTEROP.md)
+# 3x the max |q_i - q_i,master| over 0-10 s first measured for ecos, the one-step delay's effect (the
+# figures, then and now: docs/INTEROP.md, "Coupling").
+DELAY_TOLERANCE = np.array([6.6e-4, 6.2e-4, 1.3e-3]) * 3  # rad
+# rad: 3x the max |late error - master's late error| first measured (docs/INTEROP.md, "Coupling")
+LATE_TOLERANCE = 1.3e-3
 PAPER_KB, CHANGED_KB = 500.0, 300.0  # N/m
 ISM = 3  # item value of Mode.ISM
 
