@@ -28,7 +28,7 @@ What is compared, and why the tolerances are what they are:
 
 - Against our master (paper scenario: IFSM, 1 ms, 10 s): max |q_i - q_i,master| over
   0-10 s is the effect of the delay alone, for FMPy and for ecos; with the paper's law,
-  FMPy's zero start added a start-up kick several times larger. Tolerance: 3x the ecos
+  FMPy's zero start added a start-up kick far larger. Tolerance: 3x the ecos
   figures first measured (DELAY_TOLERANCE). Physically the measure is the paper's tracking
   level: both SSP loops still track, max |q_i - q_d,i| for t >= 5.6 s stays below
   0.0199 rad, and the late error differs from the master's by at most LATE_TOLERANCE.

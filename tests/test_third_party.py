@@ -7,22 +7,23 @@ tests/third_party/ and wired by name by our master (spacerobot.cosim), unchanged
     function V = E + ½ Σ KP (y − SETPOINT)², with E the plant's `energy` output, never
     increases, and what it loses is the damper's work, V(0) − V(t) = ∫ Σ KD ẏ² dt. Both
     hold for the continuous law; the FMU samples and holds it (a one-step delay, because
-    pythonfmu computes outputs in doStep), which breaks the balance by O(h): measured
-    0.33 % of V(0) at h = 1 ms and 0.16 % at 0.5 ms.
+    pythonfmu computes outputs in doStep), which breaks the balance by O(h): the mismatch
+    halves with the step (the figures: docs/INTEROP.md, "FMUs we did not write").
 
 (b) RigidLinkRobot.py, the robot written anew in Python in its rigid-link, rigid-base
     limit, driven by IfsmController.fmu. What to assert, and why:
     - it IS the rigid limit of our plant: open loop, our FMU with the link and base
       stiffnesses scaled by s approaches it as 1/s (an independent check of the physics
-      of both: measured worst |Δq| 7.5e-4 rad at s = 100 and 7.3e-6 rad at s = 10⁴);
+      of both);
     - the controller treats it exactly as it treats ours in the same limit: the closed
-      loop on it and on our FMU at s = 1000 agree to 1.8e-5 rad over the 10 s scenario,
-      and the first command (same measured state) is identical;
-    - the law tracks there at the paper's level: max |e_i| after 5.6 s 0.00045 / 0.0026 /
-      0.0139 rad, |e2| below 0.0199 rad from 1.51 s on (the paper's law, kappa = 1 and the
-      printed gains, left q2 lagging by up to 0.031 rad until 8.53 s: a rigid plant is a
-      plant infinitely stiffer than the controller's nominal model, where the robust
+      loop on it and on our FMU at s = 1000 agree closely over the 10 s scenario, and the
+      first command (same measured state) is identical;
+    - the law tracks there at the paper's level, |e_i| < 0.0199 rad after 5.6 s (the
+      paper's law, kappa = 1 and the printed gains, left q2 lagging longer: a rigid plant
+      is a plant infinitely stiffer than the controller's nominal model, where the robust
       elastic compensation of the defaults helps, docs/CONTROLLER.md).
+    The measured figures (gaps, late errors, times): docs/INTEROP.md, "FMUs we did not
+    write".
 """
 
 import importlib.util
@@ -98,13 +99,14 @@ def pd_fmu(tmp_path_factory):
 def test_pd_controller_regulates_our_plant_as_its_law_predicts(plant_fmu, pd_fmu):
     r, y, v, dissipated = pd_run(plant_fmu, pd_fmu, 1e-3)
     v0 = v[0]
-    # The Lyapunov function never increases (measured: largest step up 1.6e-10 of V(0)).
+    # The Lyapunov function never increases (its largest measured step up: docs/INTEROP.md, "FMUs we did not write").
     assert np.max(np.diff(v)) < 1e-8 * v0
-    # It lost 94 % in 5 s, and the loss is the damper's work (measured mismatch 0.33 % of V(0)).
+    # It lost most of V(0) in 5 s, and the loss is the damper's work (the measured share and mismatch:
+    # docs/INTEROP.md, "FMUs we did not write").
     assert v[-1] < 0.1 * v0
     balance = np.max(np.abs(v0 - v - dissipated)) / v0
     assert balance < 0.006, balance
-    # The set-points are approached (q0: 0.5 -> 0.3971 rad at 5 s).
+    # The set-points are approached (q0's value at 5 s: docs/INTEROP.md, "FMUs we did not write").
     assert np.all(np.abs(y[:, -1] - law("PdController").SETPOINT) < 0.005), y[:, -1]
     assert np.max(np.abs(r["tau0"])) > 1.0
 
@@ -135,7 +137,7 @@ def test_rigid_link_plant_is_the_rigid_limit_of_ours(plant_fmu, rigid_fmu):
     for scale in (100.0, 1e4):
         ours = simulate_fmu(plant_fmu, start_values=stiffened(plant_fmu, scale), **kw)
         gaps[scale] = max(np.max(np.abs(ours[n] - rigid[n])) for n in names)
-    # measured: 7.5e-4 and 7.3e-6 rad (the worst coordinate, qm2): a factor 100 for 100x stiffer
+    # a factor 100 for 100x stiffer (the measured gaps and their worst coordinate: docs/INTEROP.md)
     assert gaps[1e4] < 2e-5, gaps
     assert 70 < gaps[100.0] / gaps[1e4] < 140, gaps
 
@@ -156,10 +158,10 @@ def test_our_controller_drives_the_independent_rigid_plant(plant_fmu, controller
     # Same measured state at t = 0, same command.
     for n in ("tau0", "tau_m1", "tau_m2"):
         assert rigid[n][0] == ours[n][0]
-    # The same closed loop in the same limit (measured 1.8e-5 rad).
+    # The same closed loop in the same limit (the measured gap: docs/INTEROP.md, "FMUs we did not write").
     gap = max(np.max(np.abs(rigid[n] - ours[n])) for n in ("q0", "q1", "q2"))
     assert gap < 2e-4, gap
-    # Tracking at the paper's level after 5.6 s (measured 0.00045 / 0.0026 / 0.0139 rad).
+    # Tracking at the paper's level after 5.6 s (the measured errors: docs/INTEROP.md).
     late = rigid.time >= LATE
     e = [np.max(np.abs(rigid[f"e{i}"][late])) for i in range(3)]
     above = rigid.time[np.abs(rigid["e2"]) >= THRESHOLD]  # e2(0) = -0.1 rad: never empty
