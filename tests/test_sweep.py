@@ -43,7 +43,9 @@ STOP = 6.0  # s, shorter than the paper's 10 s: the test budget
 SPREADS = {"spread": 0.4, "length_spread": 0.4}
 SEED = 7
 N = 20
-RUN_TIMEOUT = 120.0  # s for 20 cases (measured: 2-7 s); a hung worker fails the test instead of hanging it
+# s for all 20 cases, a wide margin over their measured time (docs/PERFORMANCE.md, "Monte Carlo sweep on Dask"):
+# a hung worker fails the test instead of hanging it
+RUN_TIMEOUT = 120.0
 HERE = Path(__file__).resolve().parent
 DASK = Path(sys.executable).with_name("dask")
 
