@@ -18,10 +18,11 @@ tests/third_party/ and wired by name by our master (spacerobot.cosim), unchanged
     - the controller treats it exactly as it treats ours in the same limit: the closed
       loop on it and on our FMU at s = 1000 agree closely over the 10 s scenario, and the
       first command (same measured state) is identical;
-    - the law tracks there at the paper's level, |e_i| < 0.0199 rad after 5.6 s (the
-      paper's law, kappa = 1 and the printed gains, left q2 lagging longer: a rigid plant
-      is a plant infinitely stiffer than the controller's nominal model, where the robust
-      elastic compensation of the defaults helps, docs/CONTROLLER.md).
+    - the law tracks there at the paper's level, |e_i| < 0.0199 rad after 5.6 s, |e2| from
+      early in the run on (the paper's law, kappa = 1 and the printed gains, left q2
+      lagging above that level until late in the run: a rigid plant is a plant infinitely
+      stiffer than the controller's nominal model, where the robust elastic compensation
+      of the defaults helps, docs/CONTROLLER.md).
     The measured figures (gaps, late errors, times): docs/INTEROP.md, "FMUs we did not
     write".
 """
