@@ -65,7 +65,8 @@ fn the_robust_elastic_compensation_is_what_lets_a_stiff_link_or_a_soft_joint_mod
         let robust = with_nominal(nominal, ControllerGains::default());
         assert!(robust.tracks(), "{name} x{factor}: {robust:?}");
         // With the paper's c1 (κ = 1) and the same gains the loop is unstable: it diverges,
-        // or, re-anchored, stays bounded without tracking (|e| of 0.2–0.6 rad late).
+        // or, re-anchored, stays bounded without tracking (docs/CONTROLLER.md, the robust
+        // elastic compensation).
         let paper = with_nominal(nominal, paper_c1);
         assert!(
             !paper.tracks() && paper.late_error() > 0.1,
