@@ -181,34 +181,45 @@ def rust(e):
     if e.is_Rational:
         return f"({e.p}.0 / {e.q}.0)"
     if e.is_Add:
-        terms = sorted(e.args, key=sp.default_sort_key)
-        out = rust(terms[0])
-        for term in terms[1:]:
-            if term.could_extract_minus_sign():
-                out += " - " + factor_rust(-term)
-            else:
-                out += " + " + factor_rust(term)
-        return out
+        return rust_sum(e)
     if e.is_Mul:
-        if e.could_extract_minus_sign():
-            return "-" + factor_rust(-e)
-        numerator, denominator = [], []
-        for f in sorted(e.args, key=sp.default_sort_key):
-            if f.is_Pow and f.exp.is_negative:
-                denominator.append(f.base ** (-f.exp))
-            elif f.is_Rational and not f.is_Integer:
-                if f.p != 1:
-                    numerator.append(sp.Integer(f.p))
-                denominator.append(sp.Integer(f.q))
-            else:
-                numerator.append(f)
-        num = " * ".join(factor_rust(f) for f in numerator) or "1.0"
-        if not denominator:
-            return num
-        return f"{num} / " + " / ".join(factor_rust(f) for f in denominator)
+        return rust_product(e)
     if e.is_Pow and e.exp.is_Integer and e.exp > 0:
         return " * ".join([factor_rust(e.base)] * int(e.exp))
     raise ValueError(f"cannot print {e!r}")
+
+
+def rust_sum(e):
+    """`rust` of a sum: its terms in sympy's canonical order, a negative one after " - "."""
+    terms = sorted(e.args, key=sp.default_sort_key)
+    out = rust(terms[0])
+    for term in terms[1:]:
+        if term.could_extract_minus_sign():
+            out += " - " + factor_rust(-term)
+        else:
+            out += " + " + factor_rust(term)
+    return out
+
+
+def rust_product(e):
+    """`rust` of a product: a leading "-", then numerator factors, then "/" and each
+    denominator factor (negative powers and the denominators of rationals)."""
+    if e.could_extract_minus_sign():
+        return "-" + factor_rust(-e)
+    numerator, denominator = [], []
+    for f in sorted(e.args, key=sp.default_sort_key):
+        if f.is_Pow and f.exp.is_negative:
+            denominator.append(f.base ** (-f.exp))
+        elif f.is_Rational and not f.is_Integer:
+            if f.p != 1:
+                numerator.append(sp.Integer(f.p))
+            denominator.append(sp.Integer(f.q))
+        else:
+            numerator.append(f)
+    num = " * ".join(factor_rust(f) for f in numerator) or "1.0"
+    if not denominator:
+        return num
+    return f"{num} / " + " / ".join(factor_rust(f) for f in denominator)
 
 
 def factor_rust(e):
