@@ -195,18 +195,7 @@ def emulate(plant, controller, scheme, stop=STOP, h=STEP, controller_ints=None):
             if k == n:
                 break
             p.setReal(u_dst, u)
-            if scheme == "jacobi":
-                c.setReal(x_dst, x)
-                p.doStep(t, h)
-                c.doStep(t, h)
-                x = p.getReal(x_src)
-            elif scheme == "gauss_seidel":
-                p.doStep(t, h)
-                x = p.getReal(x_src)
-                c.setReal(x_dst, x)
-                c.doStep(t, h)
-            else:
-                raise ValueError(scheme)
+            x = couple(scheme, p, c, t, h, x, x_src, x_dst)
             u = c.getReal(u_src)
         for f in (p, c):
             f.terminate()
@@ -214,6 +203,26 @@ def emulate(plant, controller, scheme, stop=STOP, h=STEP, controller_ints=None):
         for f in (p, c):
             f.freeInstance()
     return rec
+
+
+def couple(scheme, p, c, t, h, x, x_src, x_dst):
+    """One step of both FMUs (the plant's torques already set), the controller's inputs set
+    from the plant's outputs `x` as the scheme says; the plant's outputs after the step.
+
+    "jacobi": the controller gets the outputs read after the previous step, then both step;
+    "gauss_seidel": the plant steps first and the controller gets its new outputs."""
+    if scheme == "jacobi":
+        c.setReal(x_dst, x)
+        p.doStep(t, h)
+        c.doStep(t, h)
+        return p.getReal(x_src)
+    if scheme == "gauss_seidel":
+        p.doStep(t, h)
+        x = p.getReal(x_src)
+        c.setReal(x_dst, x)
+        c.doStep(t, h)
+        return x
+    raise ValueError(scheme)
 
 
 def diffs(a, b, names=Q):
