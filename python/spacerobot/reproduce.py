@@ -212,13 +212,30 @@ def verdict_le(measured, claimed):
     return "close (≤ 10 % over)" if measured <= 1.1 * claimed else "no"
 
 
+COORDINATES = ["base q0", "joint q1", "joint q2"]
+
+
 def claims(M, tfix):
     """Rows: (claim, paper, measured, criterion, verdict, remark)."""
+    return [
+        *convergence_rows(M),
+        sooner_row(M),
+        *system_convergence_rows(M),
+        *tracking_rows(M),
+        *bound_rows(M),
+        *divergence_rows(M),
+        *disturbance_rows(M),
+        uncertainty_row(M),
+        t_fixed_row(tfix),
+    ]
+
+
+def convergence_rows(M):
+    """Per law and coordinate: the error settles below 0.0199 rad at the paper's time (± 0.5 s)."""
     rows = []
-    names = ["base q0", "joint q1", "joint q2"]
     paper_conv = {"IFSM": (3.2, 3.0, 2.2), "ISM": (4.0, 3.3, 2.5)}
     for law, times in paper_conv.items():
-        for i, (label, tp) in enumerate(zip(names, times)):
+        for i, (label, tp) in enumerate(zip(COORDINATES, times)):
             tm = M[law][f"tconv{i}"]
             ok = tm is not None and abs(tm - tp) <= 0.5
             measured = (
@@ -237,25 +254,33 @@ def claims(M, tfix):
                     remark,
                 )
             )
+    return rows
+
+
+def sooner_row(M):
+    """IFSM converges sooner than ISM in each coordinate."""
     t_i = [M["IFSM"][f"tconv{i}"] for i in range(3)]
     t_s = [M["ISM"][f"tconv{i}"] for i in range(3)]
     sooner = [a is not None and (b is None or a <= b - 0.1) for a, b in zip(t_i, t_s)]
     same = [i for i, (a, b) in enumerate(zip(t_i, t_s)) if a is not None and b is not None and abs(a - b) < 0.1]
-    rows.append(
+    return (
+        "IFSM converges sooner than ISM (each coordinate)",
+        "3.2/3.0/2.2 vs 4/3.3/2.5 s",
+        " / ".join(f"{fmt(a, '', 1, 4)} vs {fmt(b, '', 1, 4)}" for a, b in zip(t_i, t_s)) + " s",
+        "IFSM sooner by ≥ 0.1 s for all three",
+        "yes" if all(sooner) else "no",
         (
-            "IFSM converges sooner than ISM (each coordinate)",
-            "3.2/3.0/2.2 vs 4/3.3/2.5 s",
-            " / ".join(f"{fmt(a, '', 1, 4)} vs {fmt(b, '', 1, 4)}" for a, b in zip(t_i, t_s)) + " s",
-            "IFSM sooner by ≥ 0.1 s for all three",
-            "yes" if all(sooner) else "no",
-            (
-                f"{', '.join(names[i] for i in same)}: the same time under both laws (within 0.1 s), set by the "
-                "hybrid-trajectory generator that both share (K1, K2); e_r = q − q_h starts at 0"
-            )
-            if same
-            else "",
+            f"{', '.join(COORDINATES[i] for i in same)}: the same time under both laws (within 0.1 s), set by the "
+            "hybrid-trajectory generator that both share (K1, K2); e_r = q − q_h starts at 0"
         )
+        if same
+        else "",
     )
+
+
+def system_convergence_rows(M):
+    """The system convergence time (the latest coordinate's) within the law's bound."""
+    rows = []
     for law, bound in (("IFSM", 5.6), ("ISM", 6.0)):
         tm = M[law]["tconv_sys"]
         rows.append(
@@ -268,6 +293,12 @@ def claims(M, tfix):
                 "",
             )
         )
+    return rows
+
+
+def tracking_rows(M):
+    """Every abs(e_i) below 0.0199 rad after the law's system convergence bound."""
+    rows = []
     for law, late in (("IFSM", LATE), ("ISM", 6.0)):
         # "tracks" after the law's own system convergence bound: 5.6 s (IFSM), "< 6 s" (ISM)
         le = [M[law][f"late_e{i}"] if late == LATE else M[law][f"late6_e{i}"] for i in range(3)]
@@ -285,16 +316,25 @@ def claims(M, tfix):
                 remark,
             )
         )
-    bounds = [
-        ("base vibration abs(q_b)", "q_b", 0.015, 0.015, "m", 1.0),
-        ("joint 1 deflection abs(σ1)", "sigma1", 0.2, 0.2, "rad", 1.0),
-        ("joint 2 deflection abs(σ2)", "sigma2", 0.05, 0.05, "rad", 1.0),
-        ("link B1 mode 1 abs(δ11)", "delta11", 2e-3, 5e-3, "mm", 1e3),
-        ("link B1 mode 2 abs(δ12)", "delta12", 0.05e-3, 0.4e-3, "mm", 1e3),
-        ("link B2 mode 1 abs(δ21)", "delta21", 1e-3, 2e-3, "mm", 1e3),
-        ("link B2 mode 2 abs(δ22)", "delta22", 0.02e-3, 0.2e-3, "mm", 1e3),
-    ]
-    for label, key, b_ifsm, b_ism, unit, scale in bounds:
+    return rows
+
+
+#: (label, metric, IFSM's bound, ISM's bound, unit, scale to the unit) of Figs. 6-12.
+BOUNDS = [
+    ("base vibration abs(q_b)", "q_b", 0.015, 0.015, "m", 1.0),
+    ("joint 1 deflection abs(σ1)", "sigma1", 0.2, 0.2, "rad", 1.0),
+    ("joint 2 deflection abs(σ2)", "sigma2", 0.05, 0.05, "rad", 1.0),
+    ("link B1 mode 1 abs(δ11)", "delta11", 2e-3, 5e-3, "mm", 1e3),
+    ("link B1 mode 2 abs(δ12)", "delta12", 0.05e-3, 0.4e-3, "mm", 1e3),
+    ("link B2 mode 1 abs(δ21)", "delta21", 1e-3, 2e-3, "mm", 1e3),
+    ("link B2 mode 2 abs(δ22)", "delta22", 0.02e-3, 0.2e-3, "mm", 1e3),
+]
+
+
+def bound_rows(M):
+    """The vibrations and deflections of Figs. 6-12 within the paper's bounds (whole run and steady state)."""
+    rows = []
+    for label, key, b_ifsm, b_ism, unit, scale in BOUNDS:
         for law, b in (("IFSM", b_ifsm), ("ISM", b_ism)):
             x, y = M[law][f"max_{key}"], M[law][f"steady_{key}"]
             v_all, v_steady = verdict_le(x, b), verdict_le(y, b)
@@ -314,10 +354,15 @@ def claims(M, tfix):
                     remark,
                 )
             )
+    return rows
+
+
+def divergence_rows(M):
+    """The laws without the hybrid trajectory (-NV) diverge at about the paper's time (± 1 s)."""
+    rows = []
     for law, tp in (("IFSM-NV", 7.0), ("ISM-NV", 2.5)):
         m = M[law]
         td = m["diverged_at"]
-        ok = td is not None and abs(td - tp) <= 1.0
         what = f"{m['status']} at {td:.3f} s ({m['variable']})" if td is not None else "did not diverge"
         rows.append(
             (
@@ -325,40 +370,49 @@ def claims(M, tfix):
                 f"{tp:g} s",
                 what,
                 "diverges, abs(t − t_paper) ≤ 1 s",
-                "yes"
-                if ok
-                else (
-                    "no: diverges sooner"
-                    if td is not None and td < tp
-                    else "no: diverges later"
-                    if td is not None
-                    else "no"
-                ),
+                divergence_verdict(td, tp),
                 "the initial torques are ~1e4 N.m: q_h = q_d, so the full 0.5 rad error enters the sliding law"
                 if law == "IFSM-NV"
                 else "",
             )
         )
+    return rows
 
-    def shift(law, d="d=5"):
-        """Change of the upper end of log10||e|| on [5.6, 10] s caused by the disturbance."""
-        b = M[f"{law} {d}"]
-        return b["log_e_late"][1] - M[law]["log_e_late"][1] if b.get("log_e_late") else np.inf
 
-    def window(m):
-        return f"[{m['log_e_late'][0]:.2f}, {m['log_e_late'][1]:.2f}]" if m.get("log_e_late") else m["status"]
+def divergence_verdict(td, tp):
+    """Whether a run that diverged at td (None: did not) diverged within 1 s of the paper's tp."""
+    if td is None:
+        return "no"
+    if abs(td - tp) <= 1.0:
+        return "yes"
+    return "no: diverges sooner" if td < tp else "no: diverges later"
 
-    s_ifsm, s_ism = shift("IFSM"), shift("ISM")
+
+def log_error_shift(M, law, d="d=5"):
+    """Change of the upper end of log10||e|| on [5.6, 10] s caused by the disturbance."""
+    b = M[f"{law} {d}"]
+    return b["log_e_late"][1] - M[law]["log_e_late"][1] if b.get("log_e_late") else np.inf
+
+
+def log_error_window(m):
+    """[min, max] of log10||e|| on [5.6, 10] s, or the outcome of a run that did not get there."""
+    return f"[{m['log_e_late'][0]:.2f}, {m['log_e_late'][1]:.2f}]" if m.get("log_e_late") else m["status"]
+
+
+def disturbance_rows(M):
+    """Fig. 13: the error window with and without the disturbance (and the d = 5 sin(t) check)."""
+    rows = []
+    s_ifsm, s_ism = log_error_shift(M, "IFSM"), log_error_shift(M, "ISM")
     for law, paper, ok, criterion in (
         ("IFSM", "[−2.5, −1.6] / [−2.5, −1.6]", s_ifsm < 0.3, "upper end moves by < 0.3 (nearly unchanged)"),
         ("ISM", "[−1.7, −1.6] / [−2, −1.5]", s_ism > s_ifsm, "upper end moves by more than IFSM's (degraded)"),
     ):
-        remark = f"shift {shift(law):+.2f}"
+        remark = f"shift {log_error_shift(M, law):+.2f}"
         rows.append(
             (
                 f"Fig. 13: {law} log10‖q − q_d‖ on [5.6, 10] s without / with d = 5 N.m",
                 paper,
-                f"{window(M[law])} / {window(M[law + ' d=5'])}",
+                f"{log_error_window(M[law])} / {log_error_window(M[law + ' d=5'])}",
                 criterion,
                 "yes" if ok else "no",
                 remark,
@@ -369,47 +423,74 @@ def claims(M, tfix):
             (
                 f"(check) {law} with d = 5 sin(t) N.m instead",
                 "—",
-                f"{window(M[law + ' d=5sin(t)'])}, shift {shift(law, 'd=5sin(t)'):+.2f}",
+                f"{log_error_window(M[law + ' d=5sin(t)'])}, shift {log_error_shift(M, law, 'd=5sin(t)'):+.2f}",
                 "as above",
                 "—",
                 "",
             )
         )
-    law, paper = M["IFSM"], M["IFSM paper's law"]
-
-    def tracks(m):
-        return m["status"] == "ok" and max(m[f"late_e{i}"] for i in range(3)) < THRESHOLD
-
-    tracking = [tracks(M["IFSM " + k]) for k in uncertainty_cases()]
-    rows.append(
-        (
-            "IFSM is robust to model uncertainty (the uncertainty table below)",
-            "yes (Sec. 5)",
-            f"{sum(tracking)} of {len(tracking)} cases track",
-            "every case tracks",
-            "yes" if all(tracking) else "no",
-            "with the paper's law (κ = 1) EI2 ×1.2 "
-            + ("tracks" if tracks(M["IFSM paper's law EI2x1.2"]) else "does not track")
-            + f"; the paper's law gives max abs(q_b) = {paper['max_q_b']:.4g} m against {law['max_q_b']:.4g} m at the "
-            "defaults; 1000 drawn models: docs/RESULTS.md",
-        )
-    )
-    rows.append(
-        (
-            "T_fixed, Eq. (35), at the printed gains",
-            "3.8958 s",
-            f"{tfix['paper']:.4f} s",
-            "abs(Δ) ≤ 5e-5 s",
-            "yes" if abs(tfix["paper"] - 3.8958) <= 5e-5 else "no",
-            f"the formula gives {tfix['beta2=3']:.4f} s with β2 = 3 (a misprint of β2 or of T); "
-            f"{tfix['defaults']:.4f} s at the tuned defaults",
-        )
-    )
     return rows
 
 
+def tracks(m):
+    """The run reached the stop time with every abs(e_i) < 0.0199 rad after 5.6 s."""
+    return m["status"] == "ok" and max(m[f"late_e{i}"] for i in range(3)) < THRESHOLD
+
+
+def uncertainty_row(M):
+    """IFSM tracks under every case of model uncertainty."""
+    law, paper = M["IFSM"], M["IFSM paper's law"]
+    tracking = [tracks(M["IFSM " + k]) for k in uncertainty_cases()]
+    return (
+        "IFSM is robust to model uncertainty (the uncertainty table below)",
+        "yes (Sec. 5)",
+        f"{sum(tracking)} of {len(tracking)} cases track",
+        "every case tracks",
+        "yes" if all(tracking) else "no",
+        "with the paper's law (κ = 1) EI2 ×1.2 "
+        + ("tracks" if tracks(M["IFSM paper's law EI2x1.2"]) else "does not track")
+        + f"; the paper's law gives max abs(q_b) = {paper['max_q_b']:.4g} m against {law['max_q_b']:.4g} m at the "
+        "defaults; 1000 drawn models: docs/RESULTS.md",
+    )
+
+
+def t_fixed_row(tfix):
+    """T_fixed of Eq. (35) at the paper's printed gains."""
+    return (
+        "T_fixed, Eq. (35), at the printed gains",
+        "3.8958 s",
+        f"{tfix['paper']:.4f} s",
+        "abs(Δ) ≤ 5e-5 s",
+        "yes" if abs(tfix["paper"] - 3.8958) <= 5e-5 else "no",
+        f"the formula gives {tfix['beta2=3']:.4f} s with β2 = 3 (a misprint of β2 or of T); "
+        f"{tfix['defaults']:.4f} s at the tuned defaults",
+    )
+
+
 def claims_markdown(rows, M, tfix, timing, command):
-    out = [
+    """out/claims.md: the claims table, then the tables behind it and the run times."""
+    return "\n".join(
+        [
+            *md_header(command),
+            *md_claims_table(rows),
+            *md_torques(M),
+            *md_error_split(M),
+            *md_oscillation(M),
+            *md_boundary_layer(M),
+            *md_comm_step(M),
+            *md_uncertainty(M),
+            *md_run_times(timing),
+        ]
+    )
+
+
+def outcome(m):
+    """The run's status, with the time and variable where it ended early."""
+    return m["status"] + (f" at {m['diverged_at']:.3f} s ({m['variable']})" if m["diverged_at"] is not None else "")
+
+
+def md_header(command):
+    return [
         "# Claims of Fu, Ai & Chen (2021), Sec. 5, measured on dist/*.fmu",
         "",
         f"Generated by `{command}` ({time.strftime('%Y-%m-%d %H:%M')}): both FMUs through FMPy "
@@ -419,12 +500,21 @@ def claims_markdown(rows, M, tfix, timing, command):
         "0.0199 rad up to 10 s. Maxima are over the whole run (0–10 s) and, in brackets, over "
         f"{STEADY:g}–10 s (after the initial transient). Disturbance: constant 5 N.m on d0, d1, d2.",
         "",
+    ]
+
+
+def md_claims_table(rows):
+    out = [
         "| # | claim | paper | measured | criterion | reproduced | remark |",
         "|---|---|---|---|---|---|---|",
     ]
     for i, row in enumerate(rows, 1):
         out.append(f"| {i} | " + " | ".join(str(x) for x in row) + " |")
-    out += [
+    return out
+
+
+def md_torques(M):
+    out = [
         "",
         "## Initial torques and peaks",
         "",
@@ -436,11 +526,13 @@ def claims_markdown(rows, M, tfix, timing, command):
         out.append(
             f"| {name} | "
             + ", ".join(f"{x:.1f}" for x in m["tau_initial"])
-            + f" | {m['max_tau']:.4g} | {m['max_q_b']:.4g} | {m['max_sigma1']:.3g} | {m['status']}"
-            + (f" at {m['diverged_at']:.3f} s ({m['variable']})" if m["diverged_at"] is not None else "")
-            + " |"
+            + f" | {m['max_tau']:.4g} | {m['max_q_b']:.4g} | {m['max_sigma1']:.3g} | {outcome(m)} |"
         )
-    out += [
+    return out
+
+
+def md_error_split(M):
+    out = [
         "",
         "## Where the tracking error is: e = e_r + e_h "
         "(e_r = q − q_h, sliding law; e_h = q_h − q_d, hybrid trajectory)",
@@ -459,7 +551,11 @@ def claims_markdown(rows, M, tfix, timing, command):
             + " / ".join(fmt(m[f"late_eh{i}"]) for i in range(3))
             + " |"
         )
-    out += [
+    return out
+
+
+def md_oscillation(M):
+    out = [
         "",
         "## Torque oscillation in the steady state (τm1 minus its 0.2 s moving average, 5–10 s)",
         "",
@@ -469,7 +565,11 @@ def claims_markdown(rows, M, tfix, timing, command):
     for name in ("IFSM", "ISM"):
         a, f = M[name]["osc_tau_m1"]
         out.append(f"| {name} | {a:.3g} | {f:.3g} |")
-    out += [
+    return out
+
+
+def md_boundary_layer(M):
+    out = [
         "",
         "## ISM's boundary layer φ (sgn(s) replaced by sat(s/φ); the FMU's default 0.02 rad/s)",
         "",
@@ -490,7 +590,16 @@ def claims_markdown(rows, M, tfix, timing, command):
             + " ".join(f"{x:.0f}" for x in m["p2p_tau_m1"])
             + " |"
         )
-    out += [
+    return out
+
+
+def late_errors(m):
+    """max abs e_i for t ≥ 5.6 s, i = 0, 1, 2 (— for a run that ended early)."""
+    return " / ".join(fmt(m[f"late_e{i}"], "", 1, 3) for i in range(3)) if m["status"] == "ok" else "—"
+
+
+def md_comm_step(M):
+    out = [
         "",
         "## Communication step (zero-order hold of the controller over a step)",
         "",
@@ -500,15 +609,15 @@ def claims_markdown(rows, M, tfix, timing, command):
     for law in ("IFSM", "ISM"):
         for h in ("", " h=2ms", " h=5ms", " h=10ms"):
             m = M[law + h]
-            late = " / ".join(fmt(m[f"late_e{i}"], "", 1, 3) for i in range(3)) if m["status"] == "ok" else "—"
-            outc = m["status"] + (
-                f" at {m['diverged_at']:.3f} s ({m['variable']})" if m["diverged_at"] is not None else ""
-            )
             out.append(
-                f"| {law}{h or ' h=1ms'} | {outc} | {late} | {m['max_tau']:.4g} | {m['max_sigma1']:.3g} "
-                f"| {m['max_q_b']:.4g} |"
+                f"| {law}{h or ' h=1ms'} | {outcome(m)} | {late_errors(m)} | {m['max_tau']:.4g} "
+                f"| {m['max_sigma1']:.3g} | {m['max_q_b']:.4g} |"
             )
-    out += [
+    return out
+
+
+def md_uncertainty(M):
+    out = [
         "",
         "## Model uncertainty (IFSM; controller nominal m0, EI1 = EI2 scaled, plant at the paper's values)",
         "",
@@ -518,12 +627,15 @@ def claims_markdown(rows, M, tfix, timing, command):
     paper_cases = ["paper's law", "paper's law EI2x1.2", "paper's law m0x1.2 EIx1.2"]
     for label in ["exact"] + list(uncertainty_cases()) + paper_cases:
         m = M["IFSM" if label == "exact" else f"IFSM {label}"]
-        late = " / ".join(fmt(m[f"late_e{i}"], "", 1, 3) for i in range(3)) if m["status"] == "ok" else "—"
-        outc = m["status"] + (f" at {m['diverged_at']:.3f} s ({m['variable']})" if m["diverged_at"] is not None else "")
         out.append(
-            f"| {label} | {outc} | {late} | {fmt(m['tconv_sys'])} | {m['max_q_b']:.4g} | {m['max_sigma1']:.3g} |"
+            f"| {label} | {outcome(m)} | {late_errors(m)} | {fmt(m['tconv_sys'])} | {m['max_q_b']:.4g} "
+            f"| {m['max_sigma1']:.3g} |"
         )
-    out += [
+    return out
+
+
+def md_run_times(timing):
+    return [
         "",
         "## Run times",
         "",
@@ -532,7 +644,6 @@ def claims_markdown(rows, M, tfix, timing, command):
         f"{timing['plots']:.1f} s plotting).",
         "",
     ]
-    return "\n".join(out)
 
 
 # ---------------------------------------------------------------------------- figures
