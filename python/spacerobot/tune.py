@@ -155,7 +155,6 @@ def tune(
     progress: bool = True,
 ) -> TuneResult:
     import optuna
-    from distributed import wait
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     plant, controller = str(Path(plant).resolve()), str(Path(controller).resolve())
@@ -167,11 +166,7 @@ def tune(
     study.enqueue_trial(base)
     rows = []
     t0 = time.perf_counter()
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=candidates * (1 + n_draws), unit="run", desc="tune", file=sys.stderr)
+    bar = _progress_bar(candidates * (1 + n_draws)) if progress else None
     with sweep.connect(scheduler, n_workers) as client:
         client.wait_for_workers(1, timeout=60)
         workers = len(client.scheduler_info()["workers"])
@@ -182,32 +177,9 @@ def tune(
                 sweep.task, "run_case", plant, controller, case, sweep.STOP, sweep.STEP, settings=params, pure=False
             )
 
-        def tick(futures):
-            for f in futures:
-                f.add_done_callback(lambda _: bar.update() if bar is not None else None)
-
         while len(rows) < candidates:
             trials = [study.ask() for _ in range(min(size, candidates - len(rows)))]
-            params = [suggest(t) for t in trials]
-            started = time.perf_counter()
-            firsts = [submit(paper, p) for p in params]
-            tick(firsts)
-            wait(firsts)
-            paper_rows = [f.result() for f in firsts]
-            # The draws only for candidates whose paper run reached 10 s.
-            rest = [[submit(c, p) for c in nominal] if r["status"] == "ok" else [] for r, p in zip(paper_rows, params)]
-            for fs in rest:
-                tick(fs)
-            for trial, p, pr, fs in zip(trials, params, paper_rows, rest):
-                robust = [f.result() for f in fs]
-                if bar is not None and not fs:
-                    bar.update(n_draws)
-                s = score(pr, robust)
-                # optuna's constraints (<= 0: satisfied): the paper's bounds.
-                trial.set_constraint("tracking", s["tracking"] - THRESHOLD)
-                trial.set_constraint("max_q_b", s["max_q_b"] - Q_B_BOUND)
-                study.tell(trial, [s["robustness"], s["tracking"], s["max_q_b"]])
-                rows.append({"candidate": trial.number, **p, **s, "wall": time.perf_counter() - started})
+            rows += _run_batch(study, trials, submit, paper, nominal, bar)
     if bar is not None:
         bar.close()
     front = {t.number for t in study.best_trials}
@@ -225,6 +197,48 @@ def tune(
         "spread": sweep.SPREAD,
     }
     return TuneResult(rows, info)
+
+
+def _progress_bar(total):
+    """A tqdm bar of `total` runs on stderr."""
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="run", desc="tune", file=sys.stderr)
+
+
+def _tick(bar, futures):
+    """Advance the progress bar (if any) by one as each future finishes."""
+    for f in futures:
+        f.add_done_callback(lambda _: bar.update() if bar is not None else None)
+
+
+def _run_batch(study, trials, submit, paper, nominal, bar):
+    """One batch of optuna trials: each candidate's paper run, then its runs on the drawn models
+    `nominal` only if its paper run reached 10 s; the scores told to optuna; the rows."""
+    from distributed import wait
+
+    rows = []
+    params = [suggest(t) for t in trials]
+    started = time.perf_counter()
+    firsts = [submit(paper, p) for p in params]
+    _tick(bar, firsts)
+    wait(firsts)
+    paper_rows = [f.result() for f in firsts]
+    # The draws only for candidates whose paper run reached 10 s.
+    rest = [[submit(c, p) for c in nominal] if r["status"] == "ok" else [] for r, p in zip(paper_rows, params)]
+    for fs in rest:
+        _tick(bar, fs)
+    for trial, p, pr, fs in zip(trials, params, paper_rows, rest):
+        robust = [f.result() for f in fs]
+        if bar is not None and not fs:
+            bar.update(len(nominal))
+        s = score(pr, robust)
+        # optuna's constraints (<= 0: satisfied): the paper's bounds.
+        trial.set_constraint("tracking", s["tracking"] - THRESHOLD)
+        trial.set_constraint("max_q_b", s["max_q_b"] - Q_B_BOUND)
+        study.tell(trial, [s["robustness"], s["tracking"], s["max_q_b"]])
+        rows.append({"candidate": trial.number, **p, **s, "wall": time.perf_counter() - started})
+    return rows
 
 
 def chosen(rows) -> dict | None:
