@@ -519,6 +519,33 @@ impl<M: 'static> TableBuilder<M> {
         range.start
     }
 
+    /// The rows as `modelDescription.xml`'s variables; `derivative` gives the value
+    /// reference of the state a row is the derivative of.
+    fn variables(&self, derivative: impl Fn(&Row) -> Option<u32>) -> Vec<Variable> {
+        self.rows
+            .iter()
+            .map(|r| {
+                let kind = match r.kind {
+                    Kind::Real { unit, start, .. } => Kind::Real {
+                        unit,
+                        start,
+                        derivative_of: derivative(r),
+                    },
+                    other => other,
+                };
+                Variable {
+                    name: r.decl.name,
+                    vr: r.vr,
+                    causality: r.decl.causality,
+                    variability: r.decl.variability,
+                    initial: r.decl.initial,
+                    description: r.decl.description,
+                    kind,
+                }
+            })
+            .collect()
+    }
+
     /// The finished table: value references, the [`ModelInfo`] with its
     /// `<ModelStructure>`, and the dispatch. Panics on a reference to an undeclared name
     /// (a programming error that the model crate's tests find).
@@ -579,29 +606,7 @@ impl<M: 'static> TableBuilder<M> {
                 .map(|r| unknown(r, Dependencies::All))
                 .collect(),
         };
-        let variables: Vec<Variable> = self
-            .rows
-            .iter()
-            .map(|r| {
-                let kind = match r.kind {
-                    Kind::Real { unit, start, .. } => Kind::Real {
-                        unit,
-                        start,
-                        derivative_of: derivative(r),
-                    },
-                    other => other,
-                };
-                Variable {
-                    name: r.decl.name,
-                    vr: r.vr,
-                    causality: r.decl.causality,
-                    variability: r.decl.variability,
-                    initial: r.decl.initial,
-                    description: r.decl.description,
-                    kind,
-                }
-            })
-            .collect();
+        let variables = self.variables(derivative);
         let id = self.identity;
         let info = ModelInfo {
             model_name: id.model_name,

@@ -506,7 +506,7 @@ fn illegal_call_sequence_is_an_error_then_reset_recovers() {
 }
 
 #[test]
-fn variable_access_rules() {
+fn variable_access_refuses_bad_values_and_references() {
     let i = Instance::cs("access");
     assert_eq!(i.set(vr("F"), f64::NAN), ERROR);
     assert_logged(
@@ -543,7 +543,11 @@ fn variable_access_rules() {
         log::Level::Error,
         "3 is not an item of enumeration `Method` of `method` (1 = Euler, 2 = RK4)",
     );
-    assert_eq!(i.reset(), OK);
+}
+
+#[test]
+fn variable_access_follows_the_state() {
+    let i = Instance::cs("access-state");
     // Before initialisation: states (initial exact) and parameters are settable.
     for (v, x) in [
         (vr("x"), 0.5),
@@ -574,7 +578,7 @@ fn variable_access_rules() {
     assert_eq!(i.set(vr("c"), 0.2), OK);
     assert_eq!(i.set(vr("k"), 1.0), ERROR);
     assert_logged(
-        "access",
+        "access-state",
         log::Level::Error,
         "cannot set `k` (fixed parameter, initial exact) in state StepComplete",
     );
@@ -582,13 +586,15 @@ fn variable_access_rules() {
     let i = i.initialized(None);
     assert_eq!(i.set(vr("x"), 1.0), ERROR);
     assert_logged(
-        "access",
+        "access-state",
         log::Level::Error,
         "cannot set `x` (continuous output, initial exact) in state StepComplete",
     );
-    // NULL arrays, zero lengths, strings.
-    assert_eq!(i.reset(), OK);
-    let i = i.initialized(None);
+}
+
+#[test]
+fn variable_access_takes_null_arrays_zero_lengths_and_strings() {
+    let i = Instance::cs("access-arrays").initialized(None);
     assert_eq!(
         unsafe { fmu().fmi2GetReal(i.c, ptr::null(), 0, ptr::null_mut()) },
         OK
@@ -598,7 +604,7 @@ fn variable_access_rules() {
         ERROR
     );
     assert_logged(
-        "access",
+        "access-arrays",
         log::Level::Error,
         "fmi2GetReal: vr[] is NULL (n = 1)",
     );
@@ -607,7 +613,7 @@ fn variable_access_rules() {
     let mut s: f::fmi2String = ptr::null();
     assert_eq!(unsafe { fmu().fmi2GetString(i.c, &0, 1, &mut s) }, ERROR);
     assert_logged(
-        "access",
+        "access-arrays",
         log::Level::Error,
         "fmi2GetString: unknown String value reference 0",
     );

@@ -96,9 +96,21 @@ fn diagnostics(t: &mut TableBuilder<IfsmController>) {
     );
 }
 
-/// The gains of the laws (`ControllerGains`), one parameter each.
+/// The gains of the laws (`ControllerGains`), one parameter each, in the order of their
+/// value references.
 fn gains(t: &mut TableBuilder<IfsmController>) {
-    let gain = |name, unit, d| Decl::parameter(name, unit, d);
+    sliding_gains(t);
+    trajectory_gains(t);
+    lqr_weights(t);
+    limits_and_design(t);
+}
+
+fn gain(name: &'static str, unit: &'static str, description: &'static str) -> Decl {
+    Decl::parameter(name, unit, description)
+}
+
+/// The fixed-time laws' gains (Eq. (25), (26), (38)) and the ISM's.
+fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
     t.real(
         gain(
             "gamma1",
@@ -155,6 +167,10 @@ fn gains(t: &mut TableBuilder<IfsmController>) {
         ),
         stored!(|c, _| c.gains.sliding.boundary_layer),
     );
+}
+
+/// The flexible compensation K_c (Eq. (12)) and the hybrid generator's K1, K2 (Eq. (36)).
+fn trajectory_gains(t: &mut TableBuilder<IfsmController>) {
     let kc = "flexible compensation K_c = diag(kc1, kc2), Eq. (12)";
     t.reals(
         ["kc1", "kc2"].map(|n| gain(n, "", kc)),
@@ -178,6 +194,10 @@ fn gains(t: &mut TableBuilder<IfsmController>) {
         .map(|(n, d)| gain(n, "1/s2", d)),
         stored!(|c, i| c.gains.k2[i]),
     );
+}
+
+/// The weights of the virtual-force LQR (Eq. (42)) and the fast LQR (Eq. (43)).
+fn lqr_weights(t: &mut TableBuilder<IfsmController>) {
     t.reals(
         [
             (
@@ -227,6 +247,11 @@ fn gains(t: &mut TableBuilder<IfsmController>) {
         gain("rf", "", "fast LQR weight R_f = rf I"),
         stored!(|c, _| c.gains.rf),
     );
+}
+
+/// The robust elastic compensation, the re-anchoring threshold, the actuator limits and
+/// the configuration the LQR gains are designed at.
+fn limits_and_design(t: &mut TableBuilder<IfsmController>) {
     t.real(
         gain("elastic_compensation", "", ELASTIC_COMPENSATION),
         stored!(|c, _| c.gains.elastic_compensation),

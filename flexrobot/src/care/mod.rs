@@ -269,101 +269,27 @@ pub fn solve_care_with(
     // evaluated as (B̃ᵀP)ᵀ(B̃ᵀP): forming G explicitly loses accuracy when P is
     // ill-conditioned (G large where P is small).
     let bt = weighted_input(b, &chol);
-    let g = &bt * bt.transpose();
-
-    // Symplectic balancing by exact powers of two.
-    let exps = if opts.balance {
-        balancing_exponents(a, &g, &q)
-    } else {
-        vec![0; n]
-    };
-    let d: Vec<f64> = exps.iter().map(|&e| 2f64.powi(e)).collect();
-    let a_s = DMatrix::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
-    let bt_s = DMatrix::from_fn(n, bt.ncols(), |i, j| bt[(i, j)] / d[i]);
-    let g_s = &bt_s * bt_s.transpose();
-    let q_s = DMatrix::from_fn(n, n, |i, j| q[(i, j)] * d[i] * d[j]);
-    let unscale = |ps: &DMatrix<f64>| DMatrix::from_fn(n, n, |i, j| ps[(i, j)] / (d[i] * d[j]));
-
-    let h = hamiltonian(&a_s, &g_s, &q_s);
-    let (w, sign_iterations) = match matrix_sign(&h, opts.max_sign_iterations) {
-        Ok(ok) => ok,
-        Err(SignFailure::Singular) => {
-            let err = CareError::NoStabilisingSolution {
-                reason: "the Hamiltonian matrix [[A, −BR⁻¹Bᵀ], [−Q, −Aᵀ]] is singular, so it \
-                         has an eigenvalue on the imaginary axis"
-                    .to_owned(),
-            };
-            return Err(diagnose(&a_s, &bt_s, &q_s, err));
-        }
-        Err(SignFailure::NotConverged(iterations)) => {
-            let err = CareError::NotConverged {
-                method: "the matrix-sign-function iteration on the Hamiltonian matrix",
-                iterations,
-            };
-            return Err(diagnose(&a_s, &bt_s, &q_s, err));
-        }
-    };
-
-    let p0 = match graph_solution(&w) {
-        Ok(p) => p,
-        Err(reason) => {
-            let err = CareError::NoStabilisingSolution { reason };
-            return Err(diagnose(&a_s, &bt_s, &q_s, err));
-        }
-    };
+    let bal = Balanced::new(a, &bt, &q, n, opts.balance);
+    let (p0, sign_iterations) = bal.sign_solution(opts.max_sign_iterations)?;
 
     // Newton–Kleinman refinement in the balanced coordinates; the stopping test uses the
     // residual in the user's coordinates.
-    let resid = |ps: &DMatrix<f64>| residual_factored(a, &bt, &q, &unscale(ps));
-    let mut p_s = p0;
-    let mut best_res = resid(&p_s);
-    let mut best = p_s.clone();
-    let mut newton_iterations = 0;
-    let mut non_improving = 0;
-    // At least one step (it is cheap and usually gains one or two digits), then until the
-    // target is met or the residual stops improving.
-    while newton_iterations < opts.max_newton_iterations
-        && (best_res.is_nan()
-            || best_res > opts.target_residual
-            || (newton_iterations == 0 && best_res > 0.0))
-    {
-        let kt = bt_s.tr_mul(&p_s);
-        let a_cl = &a_s - &bt_s * &kt;
-        let res_mat = riccati_residual(&a_s, &kt, &q_s, &p_s);
-        let Some(delta) = solve_lyapunov_sym(&a_cl, &(-res_mat)) else {
-            break;
-        };
-        p_s = symmetrised(&(&p_s + delta));
-        newton_iterations += 1;
-        let res = resid(&p_s);
-        if !res.is_finite() {
-            break;
-        }
-        if res < best_res || !best_res.is_finite() {
-            best_res = res;
-            best.copy_from(&p_s);
-            non_improving = 0;
-        } else {
-            non_improving += 1;
-            if non_improving >= 2 {
-                break;
-            }
-        }
-    }
+    let resid = |ps: &DMatrix<f64>| residual_factored(a, &bt, &q, &bal.unscale(ps));
+    let (best, best_res, newton_iterations) = bal.refine(p0, resid, opts);
 
-    let p = unscale(&best);
+    let p = bal.unscale(&best);
     let k = chol.solve(&(b.transpose() * &p));
     let a_cl = a - b * &k;
     let closed_loop_abscissa = match check_hurwitz(&a_cl) {
         Ok(alpha) => alpha,
-        Err(err) => return Err(diagnose(&a_s, &bt_s, &q_s, err)),
+        Err(err) => return Err(bal.diagnose(err)),
     };
     if best_res.is_nan() || best_res > opts.max_residual {
         let err = CareError::InaccurateSolution {
             relative_residual: best_res,
             tolerance: opts.max_residual,
         };
-        return Err(diagnose(&a_s, &bt_s, &q_s, err));
+        return Err(bal.diagnose(err));
     }
     Ok(CareSolution {
         p,
@@ -373,4 +299,115 @@ pub fn solve_care_with(
         sign_iterations,
         newton_iterations,
     })
+}
+
+/// The problem in symplectically balanced coordinates: A, B̃ and Q scaled by exact powers
+/// of two `d` (state i scaled by 1/d_i), so that the scaling itself rounds nothing.
+struct Balanced {
+    d: Vec<f64>,
+    a: DMatrix<f64>,
+    bt: DMatrix<f64>,
+    q: DMatrix<f64>,
+}
+
+impl Balanced {
+    fn new(a: &DMatrix<f64>, bt: &DMatrix<f64>, q: &DMatrix<f64>, n: usize, balance: bool) -> Self {
+        let exps = if balance {
+            balancing_exponents(a, &(bt * bt.transpose()), q)
+        } else {
+            vec![0; n]
+        };
+        let d: Vec<f64> = exps.iter().map(|&e| 2f64.powi(e)).collect();
+        Self {
+            a: DMatrix::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]),
+            bt: DMatrix::from_fn(n, bt.ncols(), |i, j| bt[(i, j)] / d[i]),
+            q: DMatrix::from_fn(n, n, |i, j| q[(i, j)] * d[i] * d[j]),
+            d,
+        }
+    }
+
+    /// P in the user's coordinates from P in the balanced ones.
+    fn unscale(&self, ps: &DMatrix<f64>) -> DMatrix<f64> {
+        let (n, d) = (self.d.len(), &self.d);
+        DMatrix::from_fn(n, n, |i, j| ps[(i, j)] / (d[i] * d[j]))
+    }
+
+    /// `err` with the diagnosis of why the balanced problem has no stabilising solution.
+    fn diagnose(&self, err: CareError) -> CareError {
+        diagnose(&self.a, &self.bt, &self.q, err)
+    }
+
+    /// The stabilising solution from the matrix sign function of the Hamiltonian, and the
+    /// number of sign iterations it took.
+    fn sign_solution(&self, max_iterations: usize) -> Result<(DMatrix<f64>, usize), CareError> {
+        let g = &self.bt * self.bt.transpose();
+        let h = hamiltonian(&self.a, &g, &self.q);
+        let (w, sign_iterations) = match matrix_sign(&h, max_iterations) {
+            Ok(ok) => ok,
+            Err(SignFailure::Singular) => {
+                let err = CareError::NoStabilisingSolution {
+                    reason: "the Hamiltonian matrix [[A, −BR⁻¹Bᵀ], [−Q, −Aᵀ]] is singular, so \
+                             it has an eigenvalue on the imaginary axis"
+                        .to_owned(),
+                };
+                return Err(self.diagnose(err));
+            }
+            Err(SignFailure::NotConverged(iterations)) => {
+                let err = CareError::NotConverged {
+                    method: "the matrix-sign-function iteration on the Hamiltonian matrix",
+                    iterations,
+                };
+                return Err(self.diagnose(err));
+            }
+        };
+        match graph_solution(&w) {
+            Ok(p) => Ok((p, sign_iterations)),
+            Err(reason) => Err(self.diagnose(CareError::NoStabilisingSolution { reason })),
+        }
+    }
+
+    /// Newton–Kleinman steps from `p_s`: at least one (it is cheap and usually gains one or
+    /// two digits), then until the target residual is met or the residual (`resid`, in the
+    /// user's coordinates) stops improving. Returns the best iterate, its residual and the
+    /// number of steps.
+    fn refine(
+        &self,
+        mut p_s: DMatrix<f64>,
+        resid: impl Fn(&DMatrix<f64>) -> f64,
+        opts: &CareOptions,
+    ) -> (DMatrix<f64>, f64, usize) {
+        let mut best_res = resid(&p_s);
+        let mut best = p_s.clone();
+        let mut newton_iterations = 0;
+        let mut non_improving = 0;
+        while newton_iterations < opts.max_newton_iterations
+            && (best_res.is_nan()
+                || best_res > opts.target_residual
+                || (newton_iterations == 0 && best_res > 0.0))
+        {
+            let kt = self.bt.tr_mul(&p_s);
+            let a_cl = &self.a - &self.bt * &kt;
+            let res_mat = riccati_residual(&self.a, &kt, &self.q, &p_s);
+            let Some(delta) = solve_lyapunov_sym(&a_cl, &(-res_mat)) else {
+                break;
+            };
+            p_s = symmetrised(&(&p_s + delta));
+            newton_iterations += 1;
+            let res = resid(&p_s);
+            if !res.is_finite() {
+                break;
+            }
+            if res < best_res || !best_res.is_finite() {
+                best_res = res;
+                best.copy_from(&p_s);
+                non_improving = 0;
+            } else {
+                non_improving += 1;
+                if non_improving >= 2 {
+                    break;
+                }
+            }
+        }
+        (best, best_res, newton_iterations)
+    }
 }

@@ -2,6 +2,7 @@
 //! command that wrote it, and `tests/test_codegen.py` checks that it is up to date.
 
 #[rustfmt::skip]
+#[expect(clippy::too_many_lines, reason = "generated straight-line code: D and h term by term")]
 pub mod lagrangian;
 #[rustfmt::skip]
 pub mod mass_solve;

@@ -635,6 +635,10 @@ pub enum Called {
 
 /// Call `function` on `inst` with valid arguments (`donor`: of the same library and
 /// interface). Frees what the call hands out.
+#[expect(
+    clippy::too_many_lines,
+    reason = "one arm per FMI 2.0 function, in the standard's order: a table read by name"
+)]
 pub fn call(function: &str, inst: &mut Inst, donor: &Donor) -> Called {
     let b = &inst.fmu.b;
     let spec = inst.fmu.spec;
