@@ -10,6 +10,7 @@
 //! ([`sliding_mode`]), the Riccati solver ([`care`]) and the integrated controller built
 //! from them ([`controller`]).
 //! Fixed-size nalgebra types throughout: no heap allocation per evaluation or step.
+#![forbid(unsafe_code)]
 
 pub mod care;
 pub mod choice;

@@ -5,6 +5,7 @@
 //! A thin adapter over `flexrobot::controller`. Outputs at t are computed from the
 //! inputs set at t (direct feedthrough); `fmi2DoStep` integrates the hybrid-trajectory
 //! generator (Eq. (36)) across the step with the inputs held.
+#![forbid(unsafe_code)]
 
 pub mod variables;
 

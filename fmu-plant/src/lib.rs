@@ -5,6 +5,7 @@
 //! variables are declared once in [`variables`]. `fmi2DoStep` integrates the 20 states
 //! across the communication step with the inputs held (zero-order hold), by
 //! Dormand–Prince 5(4) (default, error-controlled) or the paper's fixed-step RK4.
+#![forbid(unsafe_code)]
 
 pub mod variables;
 

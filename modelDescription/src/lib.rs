@@ -39,7 +39,7 @@
 //! assert!(xml.contains(&format!("guid=\"{}\"", guid(&info))));
 //! assert!(xml.contains("<Unit name=\"N/m\">"));
 //! ```
-
+#![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod hash;

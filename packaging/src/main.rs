@@ -6,6 +6,7 @@
 //!
 //! Without `--dist` (`make fmus`) it builds for this machine only; with it (`make dist`,
 //! the release) for every platform of [`platform::PLATFORMS`] (see [`compile`]).
+#![forbid(unsafe_code)]
 
 mod compile;
 mod documentation;

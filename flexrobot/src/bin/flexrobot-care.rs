@@ -8,6 +8,7 @@
 //!   nominal model = paper parameters, the default design configuration = the paper's
 //!   initial state), each as
 //!   `<name>\n n m\n A B Q R P` in the same format.
+#![forbid(unsafe_code)]
 
 use flexrobot::care::solve_care;
 use flexrobot::controller::ControllerGains;

@@ -9,6 +9,7 @@
 //! It is the master of the cross tests (`tests/test_portable.py`): its
 //! `x86_64-pc-windows-gnu` build runs the win64 DLLs under wine, its glibc 2.17 build
 //! runs the linux64 shared objects under an older distribution's loader.
+#![forbid(unsafe_code)]
 
 use std::path::Path;
 use std::process::ExitCode;

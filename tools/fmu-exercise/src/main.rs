@@ -7,6 +7,7 @@
 //!
 //! `tools/memcheck.sh` runs it under `valgrind --tool=memcheck --leak-check=full`: every
 //! cycle must give back all it allocated.
+#![forbid(unsafe_code)]
 
 use std::path::PathBuf;
 use std::process::ExitCode;
