@@ -4,17 +4,24 @@ PYTHON ?= python3
 PY      = $(VENV)/bin/python
 CARGO  ?= cargo
 
-.PHONY: demo test setup tools fmus rust-test pytest bench figures sweep tune clean lint
+.PHONY: demo test setup tools fmus rust-test pytest bench figures sweep tune clean
+.PHONY: lint lint-rust lint-python lint-facts
 .PHONY: memcheck fuzz fuzz-ci fuzz-build
-.PHONY: dist dist-tools test-dist  # dist/ is also a folder: without this `make dist` would do nothing
+.PHONY: dist dist-tools test-dist old-userland  # dist/ is also a folder: without this `make dist` would do nothing
+
+## TOOLS: where the tools that are installed once per machine go (fmi-sim, zig,
+## cargo-zigbuild, Debian 11's userland, wine's prefix): .tools/ in the clone by default;
+## .ci/run keeps them under ~/.cache/flexible-space-robot, outside the clone, and installs
+## them from scratch when that cache is missing
+TOOLS ?= .tools
 
 ## tools: importers the tests run that are not Python packages: the Rust fmi-sim
-## (tests/test_fmi_sim.py), installed into .tools/ (a few minutes' build, once)
+## (tests/test_fmi_sim.py), installed into $(TOOLS) (a few minutes' build, once)
 FMI_SIM_VERSION = 0.7.0
-FMI_SIM         = .tools/bin/fmi-sim
+FMI_SIM         = $(TOOLS)/bin/fmi-sim
 tools: $(FMI_SIM)
 $(FMI_SIM):
-	$(CARGO) install fmi-sim --locked --version $(FMI_SIM_VERSION) --root .tools
+	$(CARGO) install fmi-sim --locked --version $(FMI_SIM_VERSION) --root $(TOOLS)
 
 ## setup: Python virtual environment from tests/requirements.txt, with the project's own
 ## package python/ (spacerobot: the master, demo, reproduction, sweep) installed editable
@@ -32,23 +39,23 @@ fmus:
 	$(CARGO) run --release --quiet -p packaging
 
 ## dist-tools: what `make dist` needs besides Debian's packages (README): the rustup
-## targets, and zig (PyPI's ziglang) with cargo-zigbuild (crates.io) in .tools/
+## targets, and zig (PyPI's ziglang) with cargo-zigbuild (crates.io) in $(TOOLS)
 ZIG_VERSION      = 0.16.0
 ZIGBUILD_VERSION = 0.25.0
-ZIG              = .tools/ziglang/ziglang/zig
-ZIGBUILD         = .tools/bin/cargo-zigbuild
+ZIG              = $(TOOLS)/ziglang/ziglang/zig
+ZIGBUILD         = $(TOOLS)/bin/cargo-zigbuild
 RUST_TARGETS     = x86_64-pc-windows-gnu aarch64-apple-darwin x86_64-apple-darwin
 dist-tools: $(ZIG) $(ZIGBUILD)
 	rustup target add $(RUST_TARGETS)
 $(ZIG):
-	$(PYTHON) -m pip install --quiet --target .tools/ziglang ziglang==$(ZIG_VERSION)
+	$(PYTHON) -m pip install --quiet --target $(TOOLS)/ziglang ziglang==$(ZIG_VERSION)
 $(ZIGBUILD):
-	$(CARGO) install cargo-zigbuild --locked --version $(ZIGBUILD_VERSION) --root .tools
+	$(CARGO) install cargo-zigbuild --locked --version $(ZIGBUILD_VERSION) --root $(TOOLS)
 
 ## The environment of the cross builds: cargo-zigbuild and its zig; bindgen (fmi-sys)
 ## for Windows finds mingw's headers but not libclang's own (mm_malloc.h).
 CLANG_INCLUDE ?= $(lastword $(sort $(wildcard /usr/lib/llvm-*/lib/clang/*/include)))
-CROSS_ENV = PATH="$(abspath .tools/bin):$$PATH" CARGO_ZIGBUILD_ZIG_PATH="$(abspath $(ZIG))" \
+CROSS_ENV = PATH="$(abspath $(TOOLS)/bin):$$PATH" CARGO_ZIGBUILD_ZIG_PATH="$(abspath $(ZIG))" \
             BINDGEN_EXTRA_CLANG_ARGS_x86_64_pc_windows_gnu="-I$(CLANG_INCLUDE)"
 
 ## dist: the release: dist/*.fmu and the .ssp with binaries for linux64 (glibc 2.17),
@@ -57,15 +64,17 @@ dist: dist-tools
 	$(CROSS_ENV) $(CARGO) run --release --quiet -p packaging -- --dist
 
 ## test-dist: the cross tests of the FMUs in dist/ (tests/test_portable.py): win64 under
-## wine, linux64 under Debian 11's own loader (a debootstrap into .tools/), darwin64
-## checked; then FMPy's validation and fmutool -check on them
-OLD_USERLAND = .tools/bullseye
+## wine (its prefix in $(TOOLS)/wine), linux64 under Debian 11's own loader (a debootstrap
+## into $(TOOLS)/bullseye), darwin64 checked; then FMPy's validation and fmutool -check on them
+OLD_USERLAND = $(TOOLS)/bullseye
+old-userland: $(OLD_USERLAND)
 $(OLD_USERLAND):
 	debootstrap --variant=minbase bullseye $@.tmp
 	mv $@.tmp $@
 test-dist: dist setup $(OLD_USERLAND)
 	$(CARGO) build --release --quiet --lib -p fmu-plant -p fmu-controller
-	$(CROSS_ENV) OLD_USERLAND=$(abspath $(OLD_USERLAND)) $(PY) -m pytest tests/test_portable.py -q
+	$(CROSS_ENV) OLD_USERLAND=$(abspath $(OLD_USERLAND)) WINEPREFIX=$(abspath $(TOOLS)/wine) \
+	    $(PY) -m pytest tests/test_portable.py -q
 
 ## demo: set up, build the FMUs, run the open-loop scenario and the paper's Sec. 5
 ## (IFSM, IFSM-NV, ISM, ISM-NV, disturbance), write out/ (figures 3-13, claims.md)
@@ -83,22 +92,33 @@ rust-test:
 	$(CARGO) build --release --lib -p fmu-plant -p fmu-controller
 	$(CARGO) test --workspace --release
 
-## pytest: FMPy (and the other importers') tests on the FMUs in dist/
+## pytest: FMPy (and the other importers') tests on the FMUs in dist/, a test file per
+## worker on PYTEST_WORKERS processes (pytest-xdist; 0 runs them in this process)
+PYTEST_WORKERS ?= 2
+PYTEST_XDIST    = $(if $(filter 0,$(PYTEST_WORKERS)),,-n $(PYTEST_WORKERS) --dist loadfile)
 pytest: setup fmus tools
-	FMI_SIM=$(abspath $(FMI_SIM)) $(PY) -m pytest tests -q --ignore=tests/test_portable.py
+	FMI_SIM=$(abspath $(FMI_SIM)) $(PY) -m pytest tests -q $(PYTEST_XDIST) --ignore=tests/test_portable.py
 
 ## test: every test
 test: rust-test pytest
 
-## lint: the quality gate .ci/run applies: rustfmt (both workspaces), clippy with warnings as
-## errors, rustdoc without warnings, ruff's lint and format check of the Python code
-lint: setup
+## lint: the quality gate .ci/run applies. lint-rust: rustfmt (both workspaces), clippy with
+## warnings as errors (function length and complexity limits in clippy.toml; the fuzz
+## workspace too), rustdoc without warnings; lint-python: ruff's lint (with its complexity
+## and statement limits) and format check; lint-facts: tools/factlint.py (cited paths exist,
+## no measured figure in a comment, no over-long Python function, forbid(unsafe_code))
+lint: lint-rust lint-python lint-facts
+lint-rust:
 	$(CARGO) fmt --all --check
 	cd fuzz && $(CARGO) fmt --check
 	$(CARGO) clippy --workspace --all-targets --quiet -- -D warnings
+	cd fuzz && $(CARGO) clippy --quiet -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --workspace --quiet
+lint-python: setup
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
+lint-facts:
+	$(PYTHON) tools/factlint.py
 
 ## sweep: Monte Carlo robustness study of the closed loop on Dask (IFSM; the controller's
 ## nominal_* within +-20 %, disturbances 0-5 N.m on d0..d2): out/sweep/sweep.csv, sweep.png,
@@ -144,5 +164,5 @@ fuzz-ci:
 	$(MAKE) fuzz FUZZ_SECONDS=30
 
 clean:
-	rm -rf dist out $(VENV) .tools
+	rm -rf dist out $(VENV) .tools  # not a TOOLS outside the clone: it is the machine's
 	$(CARGO) clean

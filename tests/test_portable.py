@@ -6,7 +6,7 @@
   test-only stand-in for Windows' bcryptprimitives.dll, which Wine 8 lacks
   (tests/wine/bcryptprimitives.c); FMPy's remoting (linux64 client, win64 server) too;
 - linux64: the master, built for glibc 2.17, runs the shipped shared objects under the
-  loader of Debian 11 (glibc 2.31, a debootstrap into .tools/, `OLD_USERLAND`), where the
+  loader of Debian 11 (glibc 2.31, a debootstrap into $(TOOLS)/bullseye, `OLD_USERLAND`), where the
   host build cannot load; the newest symbol version is checked;
 - darwin64: checked, not run (no macOS here): both architectures, exports, imports,
   minimum OS;
@@ -84,12 +84,14 @@ def binaries(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def wine(tmp_path_factory):
-    """The environment for wine: its own prefix in .tools/, quiet, with the test-only
-    bcryptprimitives.dll stand-in in the prefix's system32, where Windows keeps the real
-    one (FMPy's loader does not search PATH for an FMU's dependencies)."""
+    """The environment for wine: its own prefix ($WINEPREFIX, which `make test-dist` sets to
+    $(TOOLS)/wine; else .tools/wine), quiet, with the test-only bcryptprimitives.dll
+    stand-in in the prefix's system32, where Windows keeps the real one (FMPy's loader does
+    not search PATH for an FMU's dependencies)."""
     assert Path(WINE).exists(), f"{WINE} is missing: apt-get install wine64"
-    env = dict(os.environ, WINEPREFIX=str(ROOT / ".tools/wine"), WINEDEBUG="-all")
-    system32 = ROOT / ".tools/wine/drive_c/windows/system32"
+    prefix = Path(os.environ.get("WINEPREFIX", ROOT / ".tools/wine"))
+    env = dict(os.environ, WINEPREFIX=str(prefix), WINEDEBUG="-all")
+    system32 = prefix / "drive_c/windows/system32"
     if not system32.exists():
         run([WINE, "wineboot", "--init"], env=env, timeout=300)
     c_file = ROOT / "tests/wine/bcryptprimitives.c"
