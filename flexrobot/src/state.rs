@@ -35,12 +35,16 @@ pub struct CoordinateSpec {
     pub name: &'static str,
     /// Interface name of its rate (`<name>_dot`).
     pub rate: &'static str,
+    /// Name of the coordinate's derivative (`der(<name>)`, the FMI convention): a
+    /// variable of its own, equal to the rate, so that every state derivative is
+    /// `initial="calculated"` (docs/CONFORMANCE.md, section 8).
+    pub der: &'static str,
     /// Name of the rate's derivative (`der(<name>_dot)`, the FMI convention).
     pub accel: &'static str,
     /// Units of the coordinate, its rate and its acceleration.
     pub units: [&'static str; 3],
-    /// What the coordinate, its rate and its acceleration are.
-    pub descriptions: [&'static str; 3],
+    /// What the coordinate, its rate, its acceleration and its derivative (`der`) are.
+    pub descriptions: [&'static str; 4],
     /// Initial value of the paper's scenario (Sec. 5); all velocities start at 0.
     pub initial: f64,
 }
@@ -50,12 +54,20 @@ macro_rules! coordinate {
         CoordinateSpec {
             name: $name,
             rate: concat!($name, "_dot"),
+            der: concat!("der(", $name, ")"),
             accel: concat!("der(", $name, "_dot)"),
             units: [$unit, concat!($unit, "/s"), concat!($unit, "/s2")],
             descriptions: [
                 $description,
                 concat!("rate of the ", $description),
                 concat!("acceleration of the ", $description),
+                concat!(
+                    "time derivative of the ",
+                    $description,
+                    " (equal to the state ",
+                    $name,
+                    "_dot)"
+                ),
             ],
             initial: $initial,
         }

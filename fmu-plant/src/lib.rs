@@ -293,6 +293,57 @@ mod tests {
         model_description::validate(Plant::info()).unwrap();
         let xml = model_description::model_description_xml(Plant::info()).unwrap();
         assert!(xml.contains(r#"name="der(delta22_dot)""#) && xml.contains(r#"name="tau_m2""#));
+        assert!(xml.contains(r#"name="der(q_b)""#));
+    }
+
+    #[test]
+    fn every_derivative_is_a_calculated_initial_unknown_in_state_order() {
+        use model_description::{Causality, Initial};
+        let info = Plant::info();
+        let s = &info.structure;
+        assert_eq!(info.n_states, N_STATES);
+        assert_eq!(s.derivatives.len(), N_STATES);
+        for (i, d) in s.derivatives.iter().enumerate() {
+            let var = info.real(d.vr).unwrap();
+            // fmusim expects every derivative among the initial unknowns
+            assert!(
+                s.initial_unknowns.iter().any(|u| u.vr == d.vr),
+                "{}",
+                var.name
+            );
+            assert_eq!(var.causality, Causality::Local, "{}", var.name);
+            assert_eq!(var.effective_initial(), Some(Initial::Calculated));
+            // the state vector's order: [x, q_m, ẋ, q̇_m], as fmi2GetContinuousStates
+            let state = info.real(var.derivative_of().unwrap()).unwrap();
+            assert_eq!(state.name, state_name(i));
+            let expected = if i < N_DOF {
+                format!("der({})", COORDINATES[i].name)
+            } else {
+                format!("der({})", COORDINATES[i - N_DOF].rate)
+            };
+            assert_eq!(var.name, expected);
+        }
+        // the rates stay states and outputs under their names, with initial exact
+        let rate = info.real(vr("q_b_dot")).unwrap();
+        assert_eq!(rate.causality, Causality::Output);
+        assert_eq!(rate.effective_initial(), Some(Initial::Exact));
+        assert_eq!(rate.derivative_of(), None);
+    }
+
+    #[test]
+    fn der_variables_equal_fmi2_get_derivatives_bit_for_bit() {
+        let mut p = Plant::default();
+        set(&mut p, "delta11", 0.01);
+        set(&mut p, "q0_dot", 0.2);
+        p.exit_initialization().unwrap();
+        p.do_step(0.0, 0.01).unwrap();
+        let mut dx = [0.0; N_STATES];
+        p.get_derivatives(&mut dx).unwrap();
+        let derivatives = Plant::info().structure.derivatives.clone();
+        for (d, expected) in derivatives.iter().zip(dx) {
+            let got = Plant::table().get_real(&mut p, d.vr).unwrap();
+            assert_eq!(got.to_bits(), expected.to_bits(), "vr {}", d.vr);
+        }
     }
 
     #[test]

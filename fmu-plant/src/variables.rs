@@ -82,12 +82,22 @@ fn declare() -> Table<Plant> {
         stored!(|p, i| p.y[i]),
     );
     t.reals(
-        COORDINATES.iter().map(|c| {
-            Decl::state(c.rate, c.units[1], c.descriptions[1])
-                .derivative_of(c.name)
-                .depends(Depends::Itself)
-        }),
+        COORDINATES
+            .iter()
+            .map(|c| Decl::state(c.rate, c.units[1], c.descriptions[1]).depends(Depends::Itself)),
         stored!(|p, i| p.y[N_DOF + i]),
+    );
+    // The derivatives of the coordinates, der(q_b) … der(qm2): each equal to its rate
+    // state, but a variable of its own with initial="calculated", as every entry of
+    // <Derivatives> must be for fmusim (docs/CONFORMANCE.md, section 8). Bit for bit the
+    // first ten entries of fmi2GetDerivatives.
+    t.reals(
+        COORDINATES.iter().map(|c| {
+            Decl::local(c.der, c.units[1], c.descriptions[3])
+                .derivative_of(c.name)
+                .depends(Depends::On(vec![c.rate]))
+        }),
+        Access::Computed(|p, i| Ok(p.y[N_DOF + i])),
     );
     t.reals(
         COORDINATES.iter().map(|c| {
