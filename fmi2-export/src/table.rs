@@ -116,7 +116,7 @@ macro_rules! stored_enum {
 pub enum Depends {
     /// Every known (no `dependencies` attribute). The default.
     Knowns,
-    /// Only itself: an output that is a state, or a state derivative that is a state.
+    /// Only itself: an output that is a state.
     Itself,
     /// The continuous states (the variables other rows are declared derivatives of).
     States,
@@ -236,7 +236,10 @@ impl Decl {
     }
 
     /// Declares this variable the time derivative of the Real `state`, which makes
-    /// `state` a continuous state (Model Exchange).
+    /// `state` a continuous state (Model Exchange). The derivative must not have
+    /// `initial="exact"` (`model_description::validate` refuses it): a state that is the
+    /// derivative of another gets a variable `der(state)` of its own, a [`Decl::local`]
+    /// computed from it, as in the FMI Reference-FMUs.
     pub fn derivative_of(self, state: &'static str) -> Self {
         Self {
             derivative_of: Some(state),

@@ -385,6 +385,25 @@ fn model_structure_derivatives_and_states() {
         &info_with(variables(), st),
         "ModelStructure/Derivatives must not list `F`",
     );
+    // A state that is the derivative of another state (v of x, initial exact): the
+    // standard leaves it out of InitialUnknowns, fmusim expects it there, so it is refused.
+    let mut vars = variables();
+    vars[1].kind = Kind::Real {
+        unit: Some("m/s"),
+        start: Some(0.0),
+        derivative_of: Some(0),
+    };
+    vars.remove(2);
+    let st = ModelStructure {
+        outputs: vec![deps(0, &[0]), deps(1, &[1])],
+        derivatives: vec![deps(1, &[1]), deps(3, &[0, 1, 5])],
+        initial_unknowns: vec![deps(3, &[0, 1, 4, 5]), deps(6, &[4])],
+    };
+    assert_problem(
+        &info_with(vars, st),
+        "derivative `v` of `x` has initial=\"exact\" (e.g. a state that is the derivative of \
+            another): declare a variable `der(x)` with initial=\"calculated\" instead",
+    );
     // Co-Simulation only: n_states is not checked.
     let mut info = valid();
     info.model_exchange = false;

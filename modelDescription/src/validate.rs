@@ -144,6 +144,18 @@ impl Validator<'_> {
                 Some(_) if var.variability != Variability::Continuous => self.problem(format!(
                     "derivative `{n}` must have variability=\"continuous\""
                 )),
+                // FMI 2.0 section 2.2.8 lists state derivatives under InitialUnknowns only
+                // when their initial is approx or calculated, and fmusim (the standard's
+                // reference simulator) expects every one of <Derivatives> there: only a
+                // derivative that is not initial="exact" satisfies both readings.
+                Some(s) if var.effective_initial() == Some(Initial::Exact) => {
+                    self.problem(format!(
+                        "derivative `{n}` of `{}` has initial=\"exact\" (e.g. a state that is \
+                            the derivative of another): declare a variable `der({})` with \
+                            initial=\"calculated\" instead",
+                        s.name, s.name
+                    ))
+                }
                 Some(_) => {}
             }
         }
