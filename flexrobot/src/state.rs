@@ -62,11 +62,11 @@ macro_rules! coordinate {
                 concat!("rate of the ", $description),
                 concat!("acceleration of the ", $description),
                 concat!(
-                    "time derivative of the ",
-                    $description,
-                    " (equal to the state ",
+                    "time derivative of ",
                     $name,
-                    "_dot)"
+                    ", equal to the state ",
+                    $name,
+                    "_dot"
                 ),
             ],
             initial: $initial,
