@@ -32,7 +32,7 @@ CRATE = {"core/Cargo.toml": "[package]\n", "core/src/lib.rs": "#![forbid(unsafe_
 def test_a_clean_tree_passes(tmp_path):
     files = dict(CRATE)
     files["docs/NOTES.md"] = "See `core/src/lib.rs` and `docs/NOTES.md`; it ran 96.7 % of the draws.\n"
-    files["core/src/step.rs"] = "/// Tolerance 1e-8, lengths within ±2 %, a 0.01 s step: choices.\n"
+    files["core/src/step.rs"] = "/// Tolerance 1e-8, lengths within ±2 %, a 0.01 s step; measured with fmusim 0.8.0.\n"
     files["tools/x.py"] = '"""A tool."""\n\n\ndef f():\n    """Within 1e-6 of the reference."""\n    return 1\n'
     assert rules(tmp_path, files) == []
 

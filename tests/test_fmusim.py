@@ -11,7 +11,7 @@ GNOME/libxml2; the binary lands in WORKDIR/src/target/release/fmusim) and point 
 it. Without $FMUSIM every test here SKIPS with that line (CI cannot fetch the sources); a
 $FMUSIM that is not an executable FAILS.
 
-What is checked, and the figures measured with fmusim 0.8.0 (printed with `pytest -s`):
+What is checked (the figures, printed with `pytest -s`, are in docs/INTEROP.md, fmusim):
 
 1. `fmusim validate` passes on every FMU in dist/. fmusim expects every entry of
    <Derivatives> among the <InitialUnknowns>; the plant's derivatives of the positions are
@@ -23,13 +23,11 @@ What is checked, and the figures measured with fmusim 0.8.0 (printed with `pytes
    rtol 1e-8) and with --tolerance 1e-10 --set-tolerance (FMPy relative_tolerance=1e-10):
    both call doStep(k h, h) on the same binary. Allowed: 0.
 3. Model Exchange with fmusim's CVode (its default solver; rtol = the tolerance, atol =
-   tolerance x nominal 1), the same 2 s, against FMPy's CS result:
-   - at fmusim's default tolerance (the DefaultExperiment's 1e-8): positions 4.9e-7,
-     velocities 1.1e-4 (measured); allowed 2e-6 and 5e-4;
-   - at --tolerance 1e-12 against CS at 1e-12: positions 6.0e-11, velocities 1.3e-8
-     (measured); allowed 1e-9 and 1e-7. The difference falls with CVode's tolerance (at
-     1e-10: 1.2e-8 / 2.6e-6), so it is CVode's error: our ME derivatives and the CS
-     integrator describe the same trajectory.
+   tolerance x nominal 1), the same 2 s, against FMPy's CS result, at fmusim's default
+   tolerance (the DefaultExperiment's 1e-8; allowed 2e-6 rad and 5e-4 rad/s) and at
+   --tolerance 1e-12 against CS at 1e-12 (allowed 1e-9 and 1e-7): the difference falls with
+   CVode's tolerance, so it is CVode's error, and our ME derivatives and the CS integrator
+   describe the same trajectory.
 """
 
 import functools
