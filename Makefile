@@ -112,7 +112,7 @@ lint-rust:
 	$(CARGO) fmt --all --check
 	cd fuzz && $(CARGO) fmt --check
 	$(CARGO) clippy --workspace --all-targets --quiet -- -D warnings
-	cd fuzz && $(CARGO) clippy --quiet -- -D warnings
+	cd fuzz && CARGO_TARGET_DIR=../target $(CARGO) clippy --quiet -- -D warnings  # shares the check of the dependencies
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --workspace --quiet
 lint-python: setup
 	$(VENV)/bin/ruff check .
