@@ -96,8 +96,20 @@ impl IfsmController {
     }
 
     /// Designs the controller from the parameters (at the design configuration, whatever
-    /// the inputs hold), naming the first invalid parameter.
+    /// the inputs hold), naming the first invalid parameter. A design already made in this
+    /// process from the same parameters is reused ([`designs`]).
     fn design(&self) -> ModelResult<Controller> {
+        let key = designs::key(self.mode, &self.nominal, &self.gains, &self.design);
+        if let Some(c) = designs::get(&key) {
+            return Ok(c);
+        }
+        let c = self.design_uncached()?;
+        designs::put(key, c);
+        Ok(c)
+    }
+
+    /// [`Self::design`] without the cache: the two Riccati solves of `Controller::new`.
+    fn design_uncached(&self) -> ModelResult<Controller> {
         let nominal = Robot::new(Params::from_array(self.nominal)).map_err(|e| {
             ModelError::error(format!(
                 "invalid nominal_{} = {}: it must be finite and > 0",
@@ -173,6 +185,56 @@ impl IfsmController {
             z,
         });
         Ok(cmd)
+    }
+}
+
+/// The designs made in this process, by the parameters they were made from, so that
+/// instantiating again with the same parameters (a parameter sweep's repeated points, an
+/// importer that re-instantiates or resets per run, restoring an FMU state) skips the two
+/// Riccati solves. The design is a deterministic function of the parameters
+/// (`Controller::new`), and the cached one is a copy of that very value, so the results
+/// are bit-identical with and without the cache.
+mod designs {
+    use super::{Controller, ControllerGains, DesignConfiguration, Mode, N_PARAMS};
+    use std::collections::VecDeque;
+    use std::sync::{Mutex, MutexGuard, PoisonError};
+
+    /// The most recent designs kept (a `Controller` is a plain `Copy` value).
+    const CAPACITY: usize = 16;
+
+    static DESIGNS: Mutex<VecDeque<(String, Controller)>> = Mutex::new(VecDeque::new());
+
+    /// Everything the design reads, exactly: the derived `Debug` names every field, and
+    /// `f64`'s `Debug` is the shortest text that reads back to the same bits (it tells
+    /// -0.0 from 0.0), so equal keys mean bit-equal inputs (NaN aside, which the design
+    /// rejects).
+    pub(super) fn key(
+        mode: Mode,
+        nominal: &[f64; N_PARAMS],
+        gains: &ControllerGains,
+        design: &DesignConfiguration,
+    ) -> String {
+        format!("{mode:?} {nominal:?} {gains:?} {design:?}")
+    }
+
+    fn lock() -> MutexGuard<'static, VecDeque<(String, Controller)>> {
+        // Nothing in the critical sections below can leave the list inconsistent.
+        DESIGNS.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    pub(super) fn get(key: &str) -> Option<Controller> {
+        lock().iter().find(|(k, _)| k == key).map(|&(_, c)| c)
+    }
+
+    pub(super) fn put(key: String, c: Controller) {
+        let mut designs = lock();
+        if designs.iter().any(|(k, _)| *k == key) {
+            return;
+        }
+        if designs.len() == CAPACITY {
+            designs.pop_front();
+        }
+        designs.push_back((key, c));
     }
 }
 
@@ -280,6 +342,40 @@ mod tests {
         }
         let t_fixed = table.get_real(&mut c, vr("T_fixed")).unwrap();
         assert!((t_fixed - 3.2958).abs() < 5e-5, "{t_fixed}");
+    }
+
+    #[test]
+    fn a_cached_design_is_the_design_bit_for_bit() {
+        let bits = |c: &Controller| format!("{c:?}");
+        let mut m = IfsmController::default();
+        let fresh = m.design_uncached().unwrap();
+        m.design().unwrap();
+        assert_eq!(bits(&m.design().unwrap()), bits(&fresh));
+        // Other parameters, other design, whatever is cached; -0.0 is not 0.0.
+        for change in [
+            |m: &mut IfsmController| m.gains.qs[0] = 4e3,
+            |m: &mut IfsmController| m.nominal[0] *= 1.01,
+            |m: &mut IfsmController| m.design.q[1] = 0.2,
+            |m: &mut IfsmController| m.mode = Mode::Ism,
+            |m: &mut IfsmController| m.gains.tau_max[0] = -0.0,
+        ] {
+            change(&mut m);
+            let fresh = m.design_uncached().unwrap();
+            m.design().unwrap();
+            assert_eq!(bits(&m.design().unwrap()), bits(&fresh));
+        }
+        assert_ne!(
+            designs::key(m.mode, &m.nominal, &m.gains, &m.design),
+            designs::key(
+                m.mode,
+                &m.nominal,
+                &ControllerGains {
+                    tau_max: [0.0; 3],
+                    ..m.gains
+                },
+                &m.design
+            )
+        );
     }
 
     #[test]
