@@ -42,12 +42,14 @@
 //! ```
 
 use std::ops::Range;
+use std::sync::OnceLock;
 
 use model_description::{
     BaseType, Causality, DefaultExperiment, Dependencies, EnumerationType, Initial, Kind,
     ModelInfo, ModelStructure, Unknown, Variability, Variable,
 };
 
+use crate::access::VariableIndex;
 use crate::model::{ModelError, ModelResult};
 use crate::serial::{Reader, Writer};
 
@@ -381,6 +383,19 @@ pub struct Table<M: 'static> {
     reals: Slots<M, f64>,
     integers: Slots<M, i32>,
     booleans: Slots<M, bool>,
+    prepared: OnceLock<Prepared>,
+}
+
+/// What every `fmi2Instantiate` needs that depends on the table only: worked out at the
+/// first instantiation, once per process, and shared by all instances (it was per
+/// instance: most of an instantiation's cost).
+pub(crate) struct Prepared {
+    /// `model_description::validate` of the info, as its message.
+    pub valid: Result<(), String>,
+    /// `model_description::guid` of the info.
+    pub guid: String,
+    /// The variables by base type and value reference.
+    pub vars: VariableIndex,
 }
 
 /// A [`Table`] being declared.
@@ -623,6 +638,7 @@ impl<M: 'static> TableBuilder<M> {
             reals: self.reals,
             integers: self.integers,
             booleans: self.booleans,
+            prepared: OnceLock::new(),
         }
     }
 }
@@ -631,6 +647,15 @@ impl<M: 'static> Table<M> {
     /// The model's identity and interface (the XML and the GUID are written from it).
     pub fn info(&self) -> &ModelInfo {
         &self.info
+    }
+
+    /// The [`Prepared`] facts of the table, computed on the first call.
+    pub(crate) fn prepared(&self) -> &Prepared {
+        self.prepared.get_or_init(|| Prepared {
+            valid: model_description::validate(&self.info).map_err(|e| e.to_string()),
+            guid: model_description::guid(&self.info),
+            vars: VariableIndex::new(&self.info),
+        })
     }
 
     /// `fmi2GetReal` of one value reference.

@@ -3,7 +3,6 @@
 use std::ffi::CStr;
 
 use fmi_sys::fmi2;
-use model_description::{guid, validate};
 
 use super::{Fault, Instance, LayerState, Outcome};
 use crate::logging::{Category, Logger, Status};
@@ -49,10 +48,11 @@ pub(crate) fn instantiate<M: Model>(
         Some(_) => {}
     }
     let info = M::info();
-    if let Err(e) = validate(info) {
-        return error(&e.to_string());
+    let prepared = M::table().prepared();
+    if let Err(e) = &prepared.valid {
+        return error(e);
     }
-    let expected = guid(info);
+    let expected = &prepared.guid;
     let given = args.guid.map(CStr::to_string_lossy);
     if given.as_deref() != Some(expected.as_str()) {
         let given = given.as_deref().unwrap_or("NULL");

@@ -104,7 +104,8 @@ pub(crate) struct Instance<M: Model> {
     pub model: M,
     pub layer: LayerState,
     pub logger: Logger,
-    pub vars: VariableIndex,
+    /// The table's index, shared by all instances ([`crate::table::Table`]).
+    pub vars: &'static VariableIndex,
     /// The function being executed (for messages).
     current: Function,
     /// A warning was logged during the current call.
@@ -118,7 +119,7 @@ impl<M: Model> Instance<M> {
             model,
             layer: LayerState::new(interface),
             logger,
-            vars: VariableIndex::new(M::info()),
+            vars: &M::table().prepared().vars,
             current: Function::FreeInstance,
             warned: false,
         }
