@@ -14,38 +14,22 @@ pub struct Ops(pub Vec<Op>);
 
 impl<'a> Arbitrary<'a> for Ops {
     fn arbitrary(u: &mut Unstructured<'a>) -> arbitrary::Result<Self> {
-        let cs = || Op::Instantiate {
-            name: Str::Plain,
-            fmu_type: FmuType::Cs,
-            guid: Guid::Right,
-            resource: Str::Plain,
-            no_logger: false,
-            alloc: false,
-            env: false,
-            no_callbacks: false,
-            visible: false,
-            logging_on: false,
-        };
-        let me = || match cs() {
-            Op::Instantiate {
-                name,
-                guid,
-                resource,
-                ..
-            } => Op::Instantiate {
-                name,
-                fmu_type: FmuType::Me,
-                guid,
-                resource,
+        let instance = |fmu_type| {
+            Op::Instantiate(InstantiateArgs {
+                name: Str::Plain,
+                fmu_type,
+                guid: Guid::Right,
+                resource: Str::Plain,
                 no_logger: false,
                 alloc: false,
                 env: false,
                 no_callbacks: false,
                 visible: false,
                 logging_on: false,
-            },
-            _ => unreachable!(),
+            })
         };
+        let cs = || instance(FmuType::Cs);
+        let me = || instance(FmuType::Me);
         let mut ops = match u.arbitrary::<u8>().unwrap_or(0) >> 5 {
             0 | 1 => vec![],
             2 => vec![cs()],
@@ -55,13 +39,13 @@ impl<'a> Arbitrary<'a> for Ops {
             _ => vec![
                 cs(),
                 Op::Boot(0, None),
-                Op::DoStep {
+                Op::DoStep(StepArgs {
                     i: 0,
                     at_current: true,
                     t: Real::Zero,
                     h: StepSize::Ms(9),
                     steps: 1,
-                },
+                }),
             ],
         };
         while ops.len() < MAX_OPS && !u.is_empty() {
@@ -208,32 +192,50 @@ pub enum Blob {
     Null(u8),
 }
 
+/// The arguments of fmi2Instantiate.
+#[derive(Arbitrary, Debug, Clone)]
+pub struct InstantiateArgs {
+    pub(crate) name: Str,
+    pub(crate) fmu_type: FmuType,
+    pub(crate) guid: Guid,
+    pub(crate) resource: Str,
+    pub(crate) no_logger: bool,
+    pub(crate) alloc: bool,
+    pub(crate) env: bool,
+    pub(crate) no_callbacks: bool,
+    pub(crate) visible: bool,
+    pub(crate) logging_on: bool,
+}
+
+/// The arguments of fmi2SetupExperiment (and the instance).
+#[derive(Arbitrary, Debug, Clone, Copy)]
+pub struct SetupArgs {
+    pub(crate) i: u8,
+    pub(crate) tol_defined: bool,
+    pub(crate) tol: Real,
+    pub(crate) start: Real,
+    pub(crate) stop_defined: bool,
+    pub(crate) stop: Real,
+}
+
+/// 1 + `steps % 4` fmi2DoStep calls of `h` in a row, at the instance's time or at `t`.
+#[derive(Arbitrary, Debug, Clone, Copy)]
+pub struct StepArgs {
+    pub(crate) i: u8,
+    pub(crate) at_current: bool,
+    pub(crate) t: Real,
+    pub(crate) h: StepSize,
+    pub(crate) steps: u8,
+}
+
 /// One FMI call (or a short, well-formed sequence to get deeper quickly).
 #[derive(Arbitrary, Debug, Clone)]
 pub enum Op {
-    Instantiate {
-        name: Str,
-        fmu_type: FmuType,
-        guid: Guid,
-        resource: Str,
-        no_logger: bool,
-        alloc: bool,
-        env: bool,
-        no_callbacks: bool,
-        visible: bool,
-        logging_on: bool,
-    },
+    Instantiate(InstantiateArgs),
     Free(u8),
     /// setupExperiment + enterInitializationMode + exitInitializationMode.
     Boot(u8, Option<Real>),
-    SetupExperiment {
-        i: u8,
-        tol_defined: bool,
-        tol: Real,
-        start: Real,
-        stop_defined: bool,
-        stop: Real,
-    },
+    SetupExperiment(SetupArgs),
     EnterInit(u8),
     ExitInit(u8),
     Terminate(u8),
@@ -277,13 +279,7 @@ pub enum Op {
         i: u8,
         vrs: Vec<Vr>,
     },
-    DoStep {
-        i: u8,
-        at_current: bool,
-        t: Real,
-        h: StepSize,
-        steps: u8,
-    },
+    DoStep(StepArgs),
     CancelStep(u8),
     Status {
         i: u8,
