@@ -5,7 +5,7 @@
 use super::*;
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::ptr;
-use std::sync::{Mutex, Once, PoisonError};
+use std::sync::{Mutex, Once, OnceLock, PoisonError};
 
 use fmi2_export::Model;
 use fmi2_export::abi;
@@ -45,8 +45,12 @@ impl log::Log for Sink {
         true
     }
     fn log(&self, record: &log::Record) {
-        // Format the message (reads every byte the FMU sent); keep it out of stderr.
+        // Format the message (reads every byte the FMU sent); keep it out of stderr but
+        // with FMU_FUZZ_TRACE.
         let s = format!("{}", record.args());
+        if trace() {
+            eprintln!("trace:   log: {s}");
+        }
         std::hint::black_box(s);
     }
     fn flush(&self) {}
@@ -65,6 +69,11 @@ unsafe extern "C" fn free_cb(p: *mut c_void) {
     unsafe { free(p) }
 }
 
+fn trace() -> bool {
+    static TRACE: OnceLock<bool> = OnceLock::new();
+    *TRACE.get_or_init(|| std::env::var_os("FMU_FUZZ_TRACE").is_some())
+}
+
 fn setup_once() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
@@ -74,9 +83,18 @@ fn setup_once() {
         // reports as fmi2Fatal (its design). Keep that only in strict mode; otherwise a
         // panic that escapes still aborts (libfuzzer-sys's catch_unwind), a caught one
         // is the FMU's business.
+        // The harness's own assertions (an invariant broken) are still printed.
         if std::env::var_os("FMU_FUZZ_STRICT").is_none() {
             let _ = std::panic::take_hook();
-            std::panic::set_hook(Box::new(|_| {}));
+            std::panic::set_hook(Box::new(|info| {
+                let here = std::path::Path::new(file!()).parent().unwrap();
+                if info
+                    .location()
+                    .is_some_and(|l| std::path::Path::new(l.file()).starts_with(here))
+                {
+                    eprintln!("fmu-fuzz: {info}");
+                }
+            }));
         }
     });
 }
@@ -114,7 +132,7 @@ pub fn run<M: Model>(ops: Ops) {
         states: Vec::new(),
         blobs: Vec::new(),
         strict: std::env::var_os("FMU_FUZZ_STRICT").is_some(),
-        trace: std::env::var_os("FMU_FUZZ_TRACE").is_some(),
+        trace: trace(),
         _m: std::marker::PhantomData,
     };
     for op in ops.0 {
