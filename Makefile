@@ -5,7 +5,7 @@ PY      = $(VENV)/bin/python
 CARGO  ?= cargo
 
 .PHONY: demo test setup tools fmus rust-test pytest bench figures sweep tune clean lint
-.PHONY: memcheck fuzz fuzz-ci fuzz-build
+.PHONY: memcheck fuzz fuzz-ci fuzz-build fuzz-replay fuzz-cmin
 .PHONY: dist dist-tools test-dist  # dist/ is also a folder: without this `make dist` would do nothing
 
 ## tools: importers the tests run that are not Python packages: the Rust fmi-sim
@@ -127,21 +127,39 @@ memcheck:
 	CARGO=$(CARGO) tools/memcheck.sh
 
 ## fuzz: cargo-fuzz (libFuzzer + ASan) on random FMI call sequences, FUZZ_SECONDS per
-## target (fuzz/README.md); fuzz-ci: the bounded CI run (30 s per target)
-FUZZ_TARGETS ?= plant controller
-FUZZ_SECONDS ?= 600
-FUZZ_FLAGS   ?= -timeout=10 -rss_limit_mb=2048 -len_control=10 -print_final_stats=1
-FUZZ_CARGO    = cd fuzz && RUSTC_BOOTSTRAP=1 $(CARGO) fuzz
+## target from the committed corpus fuzz/corpus/<target> (new inputs are added there:
+## `make fuzz-cmin` minimises it for a commit); fuzz-replay: every committed input once;
+## fuzz-ci: fuzz-replay, then FUZZ_CI_SECONDS per target from the corpus (new inputs in
+## fuzz/target/corpus-ci, the checkout stays clean); any crash fails (fuzz/README.md)
+FUZZ_TARGETS    ?= plant controller
+FUZZ_SECONDS    ?= 600
+FUZZ_CI_SECONDS ?= 30
+FUZZ_FLAGS      ?= -timeout=10 -rss_limit_mb=2048 -len_control=10 -print_final_stats=1
+FUZZ_CARGO       = cd fuzz && RUSTC_BOOTSTRAP=1 $(CARGO) fuzz
 fuzz-build:
 	$(FUZZ_CARGO) build
 fuzz: fuzz-build
 	@for t in $(FUZZ_TARGETS); do \
 	    mkdir -p fuzz/corpus/$$t; \
-	    echo "== fuzz $$t: $(FUZZ_SECONDS) s"; \
-	    ( $(FUZZ_CARGO) run $$t -- -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) ) || exit 1; \
+	    echo "== fuzz $$t: $(FUZZ_SECONDS) s from fuzz/corpus/$$t"; \
+	    ( $(FUZZ_CARGO) run $$t corpus/$$t -- -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) ) || exit 1; \
 	done
-fuzz-ci:
-	$(MAKE) fuzz FUZZ_SECONDS=30
+fuzz-replay: fuzz-build
+	@for t in $(FUZZ_TARGETS); do \
+	    echo "== replay $$t: $$(ls fuzz/corpus/$$t | wc -l) inputs of fuzz/corpus/$$t"; \
+	    ( $(FUZZ_CARGO) run $$t corpus/$$t -- -runs=0 $(FUZZ_FLAGS) ) || exit 1; \
+	done
+fuzz-ci: fuzz-replay
+	@for t in $(FUZZ_TARGETS); do \
+	    mkdir -p fuzz/target/corpus-ci/$$t; \
+	    echo "== fuzz $$t: $(FUZZ_CI_SECONDS) s from fuzz/corpus/$$t"; \
+	    ( $(FUZZ_CARGO) run $$t target/corpus-ci/$$t corpus/$$t -- \
+	        -max_total_time=$(FUZZ_CI_SECONDS) $(FUZZ_FLAGS) ) || exit 1; \
+	done
+fuzz-cmin: fuzz-build
+	@for t in $(FUZZ_TARGETS); do \
+	    ( $(FUZZ_CARGO) cmin $$t corpus/$$t -- $(FUZZ_FLAGS) ) || exit 1; \
+	done
 
 clean:
 	rm -rf dist out $(VENV) .tools

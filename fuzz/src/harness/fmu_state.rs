@@ -14,14 +14,14 @@ impl<M: Model> Harness<M> {
             return;
         }
         // SAFETY: a live instance or NULL, a state of this FMU or NULL.
-        self.into_slot(reuse, "fmi2GetFMUstate", |st| unsafe {
+        self.with_slot(reuse, "fmi2GetFMUstate", |st| unsafe {
             abi::get_fmu_state::<M>(c, st)
         });
     }
 
     /// Call `f` with slot `reuse` (and store what it leaves there) or, if there is room,
     /// with a new NULL state (and keep it if `f` made one); drop the slots left NULL.
-    fn into_slot(
+    fn with_slot(
         &mut self,
         reuse: Option<u8>,
         name: &str,
@@ -127,7 +127,7 @@ impl<M: Model> Harness<M> {
             None => (ptr::null(), 16),
         };
         // SAFETY: `n` bytes at `p` (or NULL), a live state of this FMU or NULL.
-        self.into_slot(reuse, "fmi2DeSerializeFMUstate", |st| unsafe {
+        self.with_slot(reuse, "fmi2DeSerializeFMUstate", |st| unsafe {
             abi::deserialize_fmu_state::<M>(c, p, n, st)
         });
     }
