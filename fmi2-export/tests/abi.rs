@@ -620,6 +620,22 @@ fn variable_access_rules() {
     assert_eq!(v, [4]);
 }
 
+/// Found by fuzzing (the plant's `energy` = NaN for a parameter of 1e308): a non-finite
+/// value the model computes is an error of fmi2GetReal, never returned.
+#[test]
+fn a_non_finite_output_is_an_error_not_a_value() {
+    let i = Instance::cs("overflow");
+    assert_eq!(i.set(vr("k"), f64::MAX), OK);
+    assert_eq!(i.set(vr("m"), 5e-324), OK);
+    let i = i.initialized(None);
+    assert_eq!(i.get(vr("omega")), Err(ERROR));
+    assert_logged(
+        "overflow",
+        log::Level::Error,
+        "fmi2GetReal: the model returned the non-finite value inf for `omega`",
+    );
+}
+
 #[test]
 fn step_arguments_are_checked() {
     let i = Instance::cs("steps").initialized(Some(1.0));

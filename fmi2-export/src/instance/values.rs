@@ -21,7 +21,8 @@ pub(crate) trait ValueType<M: Model> {
     fn check_set(_var: &Variable, _value: Self::C) -> Result<(), String> {
         Ok(())
     }
-    /// A problem with a value the model returned, to be logged as a warning.
+    /// A value the model returned that must not reach the importer: `fmi2Get*` fails
+    /// with this message (fmi2Error) instead of returning it, e.g. a non-finite Real.
     fn check_get(_var: &Variable, _value: Self::C) -> Option<String> {
         None
     }
@@ -117,7 +118,7 @@ impl<M: Model> Instance<M> {
             let var = self.vars.get(T::BASE, vr)?;
             let value = T::get(&mut self.model, vr).map_err(Fault::from)?;
             if let Some(problem) = T::check_get(var, value) {
-                self.warn(&problem);
+                return Err(Fault::error(problem));
             }
             *out = value;
         }
