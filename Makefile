@@ -128,7 +128,8 @@ memcheck:
 
 ## fuzz: cargo-fuzz (libFuzzer + ASan) on random FMI call sequences, FUZZ_SECONDS per
 ## target from the committed corpus fuzz/corpus/<target> (new inputs are added there:
-## `make fuzz-cmin` minimises it for a commit); fuzz-replay: every committed input once;
+## `make fuzz-cmin` minimises it for a commit, keeping the regression-* inputs);
+## fuzz-replay: every committed input once;
 ## fuzz-ci: fuzz-replay, then FUZZ_CI_SECONDS per target from the corpus (new inputs in
 ## fuzz/target/corpus-ci, the checkout stays clean); any crash fails (fuzz/README.md)
 FUZZ_TARGETS    ?= plant controller
@@ -158,7 +159,10 @@ fuzz-ci: fuzz-replay
 	done
 fuzz-cmin: fuzz-build
 	@for t in $(FUZZ_TARGETS); do \
+	    keep=fuzz/target/regression/$$t; rm -rf $$keep; mkdir -p $$keep; \
+	    cp fuzz/corpus/$$t/regression-* $$keep/ 2>/dev/null || true; \
 	    ( $(FUZZ_CARGO) cmin $$t corpus/$$t -- $(FUZZ_FLAGS) ) || exit 1; \
+	    cp $$keep/* fuzz/corpus/$$t/ 2>/dev/null || true; \
 	done
 
 clean:
