@@ -6,7 +6,7 @@ CARGO  ?= cargo
 
 .PHONY: demo test setup tools fmus rust-test pytest bench figures sweep tune clean
 .PHONY: lint lint-rust lint-python lint-facts
-.PHONY: memcheck fuzz fuzz-ci fuzz-build
+.PHONY: memcheck fuzz fuzz-ci fuzz-build fuzz-replay fuzz-cmin
 .PHONY: dist dist-tools test-dist old-userland  # dist/ is also a folder: without this `make dist` would do nothing
 
 ## TOOLS: where the tools that are installed once per machine go (fmi-sim, zig,
@@ -147,21 +147,43 @@ memcheck:
 	CARGO=$(CARGO) tools/memcheck.sh
 
 ## fuzz: cargo-fuzz (libFuzzer + ASan) on random FMI call sequences, FUZZ_SECONDS per
-## target (fuzz/README.md); fuzz-ci: the bounded CI run (30 s per target)
-FUZZ_TARGETS ?= plant controller
-FUZZ_SECONDS ?= 600
-FUZZ_FLAGS   ?= -timeout=10 -rss_limit_mb=2048 -len_control=10 -print_final_stats=1
-FUZZ_CARGO    = cd fuzz && RUSTC_BOOTSTRAP=1 $(CARGO) fuzz
+## target from the committed corpus fuzz/corpus/<target> (new inputs are added there:
+## `make fuzz-cmin` minimises it for a commit, keeping the regression-* inputs);
+## fuzz-replay: every committed input once;
+## fuzz-ci: fuzz-replay, then FUZZ_CI_SECONDS per target from the corpus (new inputs in
+## fuzz/target/corpus-ci, the checkout stays clean); any crash fails (fuzz/README.md)
+FUZZ_TARGETS    ?= plant controller
+FUZZ_SECONDS    ?= 600
+FUZZ_CI_SECONDS ?= 30
+FUZZ_FLAGS      ?= -timeout=10 -rss_limit_mb=2048 -len_control=10 -print_final_stats=1
+FUZZ_CARGO       = cd fuzz && RUSTC_BOOTSTRAP=1 $(CARGO) fuzz
 fuzz-build:
 	$(FUZZ_CARGO) build
 fuzz: fuzz-build
 	@for t in $(FUZZ_TARGETS); do \
 	    mkdir -p fuzz/corpus/$$t; \
-	    echo "== fuzz $$t: $(FUZZ_SECONDS) s"; \
-	    ( $(FUZZ_CARGO) run $$t -- -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) ) || exit 1; \
+	    echo "== fuzz $$t: $(FUZZ_SECONDS) s from fuzz/corpus/$$t"; \
+	    ( $(FUZZ_CARGO) run $$t corpus/$$t -- -max_total_time=$(FUZZ_SECONDS) $(FUZZ_FLAGS) ) || exit 1; \
 	done
-fuzz-ci:
-	$(MAKE) fuzz FUZZ_SECONDS=30
+fuzz-replay: fuzz-build
+	@for t in $(FUZZ_TARGETS); do \
+	    echo "== replay $$t: $$(ls fuzz/corpus/$$t | wc -l) inputs of fuzz/corpus/$$t"; \
+	    ( $(FUZZ_CARGO) run $$t corpus/$$t -- -runs=0 $(FUZZ_FLAGS) ) || exit 1; \
+	done
+fuzz-ci: fuzz-replay
+	@for t in $(FUZZ_TARGETS); do \
+	    mkdir -p fuzz/target/corpus-ci/$$t; \
+	    echo "== fuzz $$t: $(FUZZ_CI_SECONDS) s from fuzz/corpus/$$t"; \
+	    ( $(FUZZ_CARGO) run $$t target/corpus-ci/$$t corpus/$$t -- \
+	        -max_total_time=$(FUZZ_CI_SECONDS) $(FUZZ_FLAGS) ) || exit 1; \
+	done
+fuzz-cmin: fuzz-build
+	@for t in $(FUZZ_TARGETS); do \
+	    keep=fuzz/target/regression/$$t; rm -rf $$keep; mkdir -p $$keep; \
+	    cp fuzz/corpus/$$t/regression-* $$keep/ 2>/dev/null || true; \
+	    ( $(FUZZ_CARGO) cmin $$t corpus/$$t -- $(FUZZ_FLAGS) ) || exit 1; \
+	    cp $$keep/* fuzz/corpus/$$t/ 2>/dev/null || true; \
+	done
 
 clean:
 	rm -rf dist out $(VENV) .tools  # not a TOOLS outside the clone: it is the machine's
