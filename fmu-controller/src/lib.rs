@@ -100,12 +100,12 @@ impl IfsmController {
     /// process from the same parameters is reused ([`designs`]).
     fn design(&self) -> ModelResult<Controller> {
         let key = designs::key(self.mode, &self.nominal, &self.gains, &self.design);
-        if let Some(c) = designs::get(&key) {
-            return Ok(c);
+        if let Some(r) = designs::get(&key) {
+            return r;
         }
-        let c = self.design_uncached()?;
-        designs::put(key, c);
-        Ok(c)
+        let r = self.design_uncached();
+        designs::put(key, r.clone());
+        r
     }
 
     /// [`Self::design`] without the cache: the two Riccati solves of `Controller::new`.
@@ -193,16 +193,19 @@ impl IfsmController {
 /// importer that re-instantiates or resets per run, restoring an FMU state) skips the two
 /// Riccati solves. The design is a deterministic function of the parameters
 /// (`Controller::new`), and the cached one is a copy of that very value, so the results
-/// are bit-identical with and without the cache.
+/// are bit-identical with and without the cache. A failed design (its error, with the
+/// same message) is kept too: a Riccati equation without a solution is the slowest case.
 mod designs {
-    use super::{Controller, ControllerGains, DesignConfiguration, Mode, N_PARAMS};
+    use super::{Controller, ControllerGains, DesignConfiguration, Mode, ModelResult, N_PARAMS};
     use std::collections::VecDeque;
     use std::sync::{Mutex, MutexGuard, PoisonError};
 
     /// The most recent designs kept (a `Controller` is a plain `Copy` value).
     const CAPACITY: usize = 16;
 
-    static DESIGNS: Mutex<VecDeque<(String, Controller)>> = Mutex::new(VecDeque::new());
+    type Designs = VecDeque<(String, ModelResult<Controller>)>;
+
+    static DESIGNS: Mutex<Designs> = Mutex::new(VecDeque::new());
 
     /// Everything the design reads, exactly: the derived `Debug` names every field, and
     /// `f64`'s `Debug` is the shortest text that reads back to the same bits (it tells
@@ -217,16 +220,19 @@ mod designs {
         format!("{mode:?} {nominal:?} {gains:?} {design:?}")
     }
 
-    fn lock() -> MutexGuard<'static, VecDeque<(String, Controller)>> {
+    fn lock() -> MutexGuard<'static, Designs> {
         // Nothing in the critical sections below can leave the list inconsistent.
         DESIGNS.lock().unwrap_or_else(PoisonError::into_inner)
     }
 
-    pub(super) fn get(key: &str) -> Option<Controller> {
-        lock().iter().find(|(k, _)| k == key).map(|&(_, c)| c)
+    pub(super) fn get(key: &str) -> Option<ModelResult<Controller>> {
+        lock()
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, r)| r.clone())
     }
 
-    pub(super) fn put(key: String, c: Controller) {
+    pub(super) fn put(key: String, r: ModelResult<Controller>) {
         let mut designs = lock();
         if designs.iter().any(|(k, _)| *k == key) {
             return;
@@ -234,7 +240,7 @@ mod designs {
         if designs.len() == CAPACITY {
             designs.pop_front();
         }
-        designs.push_back((key, c));
+        designs.push_back((key, r));
     }
 }
 
@@ -364,6 +370,11 @@ mod tests {
             m.design().unwrap();
             assert_eq!(bits(&m.design().unwrap()), bits(&fresh));
         }
+        // A failed design: the same error from the cache.
+        m.gains.rs = 0.0;
+        let fresh = m.design_uncached().unwrap_err();
+        m.design().unwrap_err();
+        assert_eq!(m.design().unwrap_err(), fresh);
         assert_ne!(
             designs::key(m.mode, &m.nominal, &m.gains, &m.design),
             designs::key(
