@@ -620,8 +620,9 @@ fn variable_access_rules() {
     assert_eq!(v, [4]);
 }
 
-/// Found by fuzzing (the plant's `energy` = NaN for a parameter of 1e308): a non-finite
-/// value the model computes is an error of fmi2GetReal, never returned.
+/// Found by fuzzing (the plant's `energy` came back as NaN with fmi2Warning after extreme
+/// parameter values): a non-finite value the model computes is an error of fmi2GetReal,
+/// never returned.
 #[test]
 fn a_non_finite_output_is_an_error_not_a_value() {
     let i = Instance::cs("overflow");
