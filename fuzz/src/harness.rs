@@ -10,7 +10,7 @@ use std::sync::{Mutex, Once, OnceLock, PoisonError};
 use fmi2_export::Model;
 use fmi2_export::abi;
 use fmi2_export::fmi_sys::fmi2::*;
-use model_description::{Kind, ModelInfo};
+use model_description::{Causality, Kind, ModelInfo};
 
 mod co_simulation;
 mod fmu_state;
@@ -32,7 +32,33 @@ struct Harness<M: Model> {
     blobs: Vec<Vec<u8>>,
     strict: bool,
     trace: bool,
+    parameters: Parameters,
     _m: std::marker::PhantomData<M>,
+}
+
+/// The values `fmi2SetReal` gives a parameter.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Parameters {
+    /// As drawn (near the start value, small, any `f64`, or a special value).
+    Any,
+    /// From a palette: the start value, its double or half, or a special value (0, -0,
+    /// NaN, ±Inf, ±1e300, the smallest subnormal, MAX). Parameter sets then repeat, so a
+    /// model that does expensive work per parameter set and caches it (the controller's
+    /// LQR design) serves most inputs from its cache: the same shipped code, exercised at
+    /// the rate of its calls instead of its Riccati equations.
+    Palette,
+}
+
+impl Parameters {
+    fn value(self, r: Real, start: f64) -> f64 {
+        match (self, r) {
+            (Parameters::Palette, Real::NearStart(k)) => {
+                start * [1.0, 2.0, 0.5, 1.0][(k as u8 % 4) as usize]
+            }
+            (Parameters::Palette, Real::Small(_) | Real::Any(_)) => start,
+            _ => r.value(start),
+        }
+    }
 }
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
@@ -119,8 +145,13 @@ fn guids(info: &'static ModelInfo) -> (CString, CString) {
     (g, o)
 }
 
-/// Run the operations against model `M`.
+/// Run the operations against model `M`, parameters as drawn.
 pub fn run<M: Model>(ops: Ops) {
+    run_with::<M>(ops, Parameters::Any);
+}
+
+/// Run the operations against model `M`, parameters as `parameters` says.
+pub fn run_with<M: Model>(ops: Ops, parameters: Parameters) {
     setup_once();
     let info = M::info();
     let (guid, other_guid) = guids(info);
@@ -133,6 +164,7 @@ pub fn run<M: Model>(ops: Ops) {
         blobs: Vec::new(),
         strict: std::env::var_os("FMU_FUZZ_STRICT").is_some(),
         trace: trace(),
+        parameters,
         _m: std::marker::PhantomData,
     };
     for op in ops.0 {

@@ -25,7 +25,7 @@
 mod harness;
 mod ops;
 
-pub use harness::run;
+pub use harness::{Parameters, run, run_with};
 pub use ops::*;
 
 const MAX_OPS: usize = 96;

@@ -12,14 +12,22 @@ impl<M: Model> Harness<M> {
     }
 
     pub(super) unsafe fn set_real(&mut self, i: u8, vars: &[(Vr, Real)]) {
-        let (vrs, vals): (Vec<u32>, Vec<f64>) = vars
-            .iter()
-            .take(MAX_LEN)
-            .map(|&(v, r)| {
-                let (vr, start) = self.vr(v, is_real);
-                (vr, r.value(start))
-            })
-            .unzip();
+        let (vrs, vals): (Vec<u32>, Vec<f64>) =
+            vars.iter()
+                .take(MAX_LEN)
+                .map(|&(v, r)| {
+                    let (vr, start) = self.vr(v, is_real);
+                    let parameter = self.info.variables.iter().any(|x| {
+                        x.vr == vr && is_real(&x.kind) && x.causality == Causality::Parameter
+                    });
+                    let value = if parameter {
+                        self.parameters.value(r, start)
+                    } else {
+                        r.value(start)
+                    };
+                    (vr, value)
+                })
+                .unzip();
         // SAFETY: arrays of `vrs.len()` elements.
         let s = unsafe { abi::set_real::<M>(self.c(i), vrs.as_ptr(), vrs.len(), vals.as_ptr()) };
         self.check("fmi2SetReal", s);
