@@ -31,9 +31,9 @@ CRATE = {"core/Cargo.toml": "[package]\n", "core/src/lib.rs": "#![forbid(unsafe_
 
 def test_a_clean_tree_passes(tmp_path):
     files = dict(CRATE)
-    files["docs/NOTES.md"] = "See `core/src/lib.rs` and `docs/NOTES.md`; it ran 96.7 % of the draws.\n"
+    files["notes/RUNS.md"] = "See `core/src/lib.rs` and `notes/RUNS.md`; it ran 96.7 % of the draws.\n"
     files["core/src/step.rs"] = "/// Tolerance 1e-8, lengths within ±2 %, a 0.01 s step; measured with fmusim 0.8.0.\n"
-    files["tools/x.py"] = '"""A tool."""\n\n\ndef f():\n    """Within 1e-6 of the reference."""\n    return 1\n'
+    files["scripts/x.py"] = '"""A tool."""\n\n\ndef f():\n    """Within 1e-6 of the reference."""\n    return 1\n'
     assert rules(tmp_path, files) == []
 
 
@@ -43,8 +43,8 @@ def test_the_repository_passes():
 
 def test_a_cited_path_that_does_not_exist_fails(tmp_path):
     files = dict(CRATE)
-    files["tools/kept.py"] = ""
-    files["core/src/a.rs"] = "//! Driven by `tools/gone.py`, not `tools/kept.py`, as in `src/lib.rs`.\n"
+    files["scripts/kept.py"] = ""
+    files["core/src/a.rs"] = "//! Driven by `scripts/gone.py`, not `scripts/kept.py`, as in `src/lib.rs`.\n"
     assert rules(tmp_path, files) == [("core/src/a.rs", "stale-path")]
 
 

@@ -40,10 +40,6 @@ MAX_LINES = 100
 # Files whose text is not ours to keep short: generated straight-line code.
 GENERATED = ("flexrobot/src/generated/",)
 
-# The lint's own tests write the violations they check for (paths that do not exist, figures
-# in comments) into their source: the one file exempt from the rules on its text.
-EXEMPT = ("tests/test_factlint.py",)
-
 # The crates that may hold `unsafe`: the FMI 2.0 C ABI (the layer), and the fuzzing
 # harness, which calls that ABI with raw pointers by design. Integration tests that
 # drive the C ABI are the layer's test kit and are not crate roots here.
@@ -219,7 +215,6 @@ def lint(root: Path, files: list[str] | None = None) -> list[Finding]:
                 texts[f] = (root / f).read_text(encoding="utf-8")
             except (OSError, UnicodeDecodeError):
                 continue
-    texts = {f: t for f, t in texts.items() if f not in EXEMPT}
     cited = {f: t for f, t in texts.items() if "/corpus/" not in f}
     return stale_paths(files, cited) + measured_figures(texts) + long_functions(texts) + unsafe_code(files, texts)
 
