@@ -644,6 +644,24 @@ fn a_non_finite_output_is_an_error_not_a_value() {
 }
 
 #[test]
+fn a_non_finite_derivative_is_an_error_not_a_value() {
+    let i = Instance::me("overflow-me");
+    assert_eq!(i.set(vr("k"), f64::MAX), OK);
+    assert_eq!(i.set(vr("m"), 5e-324), OK);
+    let i = i.initialized(None);
+    let mut dx = [0.0; 2];
+    assert_eq!(
+        unsafe { fmu().fmi2GetDerivatives(i.c, dx.as_mut_ptr(), 2) },
+        ERROR
+    );
+    assert_logged(
+        "overflow-me",
+        log::Level::Error,
+        "der(v) = -inf is not finite",
+    );
+}
+
+#[test]
 fn step_arguments_are_checked() {
     let i = Instance::cs("steps").initialized(Some(1.0));
     let cases: [(f64, f64, &str); 5] = [

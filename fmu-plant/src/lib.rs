@@ -153,22 +153,10 @@ impl Plant {
             .map_err(|e| ModelError::error(format!("invalid rk4_step = {}: {e}", self.rk4_step)))
     }
 
-    /// ẏ for the outputs der(·) and fmi2GetDerivatives: an error where it is not finite
-    /// (parameters that are finite but so large that the dynamics overflow, e.g. a mass of
-    /// 1e308), never a non-finite value. The integrators of fmi2DoStep do not come here.
     fn derivative(&self) -> ModelResult<State> {
-        let dy = self
-            .robot()?
+        self.robot()?
             .derivative(&self.y, &self.inputs())
-            .map_err(dynamics_error)?;
-        match flexrobot::finite::first_non_finite(&dy) {
-            None => Ok(dy),
-            Some(i) => Err(ModelError::error(format!(
-                "der({}) = {} is not finite (a parameter out of the model's range?)",
-                state_name(i),
-                dy[i]
-            ))),
-        }
+            .map_err(dynamics_error)
     }
 }
 
@@ -299,28 +287,6 @@ mod tests {
 
     fn set(p: &mut Plant, name: &str, value: f64) {
         Plant::table().set_real(p, vr(name), value).unwrap();
-    }
-
-    /// Fuzzing found der(delta12_dot) = NaN returned with fmi2Warning after a parameter was
-    /// set to f64::MAX (finite, so accepted): every derivative is finite or an error.
-    #[test]
-    fn huge_parameters_give_an_error_not_a_non_finite_derivative() {
-        let ders: Vec<u32> = COORDINATES.iter().map(|c| vr(c.accel)).collect();
-        for spec in SPECS {
-            for value in [f64::MAX, 1e300, 5e-324] {
-                let mut p = Plant::default();
-                set(&mut p, spec.name, value);
-                for &d in &ders {
-                    if let Ok(v) = Plant::table().get_real(&mut p, d) {
-                        assert!(v.is_finite(), "{} = {value}: vr {d} = {v}", spec.name);
-                    }
-                }
-                let mut dx = [0.0; N_STATES];
-                if p.get_derivatives(&mut dx).is_ok() {
-                    assert!(dx.iter().all(|v| v.is_finite()), "{} = {value}", spec.name);
-                }
-            }
-        }
     }
 
     #[test]

@@ -76,11 +76,26 @@ impl<M: Model> Instance<M> {
         })
     }
 
-    /// `fmi2GetDerivatives`.
+    /// `fmi2GetDerivatives`; a derivative the model computed that is not finite is an
+    /// error naming it, never a value (as for `fmi2GetReal`).
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Outcome {
         self.vector_hook("nx", dx.len(), M::info().n_states, |m| {
             m.get_derivatives(dx)
-        })
+        })?;
+        if let Some(i) = dx.iter().position(|v| !v.is_finite()) {
+            let info = M::info();
+            let var = info
+                .structure
+                .derivatives
+                .get(i)
+                .and_then(|d| info.real(d.vr));
+            let name = var.map_or_else(|| format!("dx[{i}]"), |v| v.name.to_owned());
+            return Err(Fault::error(format!(
+                "{name} = {} is not finite (a parameter out of the model's range?)",
+                dx[i]
+            )));
+        }
+        Ok(())
     }
 
     /// `fmi2GetEventIndicators`.
