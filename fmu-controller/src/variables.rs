@@ -105,14 +105,10 @@ fn gains(t: &mut TableBuilder<IfsmController>) {
     limits_and_design(t);
 }
 
-fn gain(name: &'static str, unit: &'static str, description: &'static str) -> Decl {
-    Decl::parameter(name, unit, description)
-}
-
 /// The fixed-time laws' gains (Eq. (25), (26), (38)) and the ISM's.
 fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
     t.real(
-        gain(
+        Decl::parameter(
             "gamma1",
             "",
             "fixed-time sliding surface gain gamma1, Eq. (25)",
@@ -120,7 +116,7 @@ fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
         stored!(|c, _| c.gains.fixed_time.gamma1),
     );
     t.real(
-        gain(
+        Decl::parameter(
             "beta1",
             "",
             "fixed-time sliding surface gain beta1, Eq. (25)",
@@ -128,7 +124,7 @@ fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
         stored!(|c, _| c.gains.fixed_time.beta1),
     );
     t.real(
-        gain(
+        Decl::parameter(
             "gamma2",
             "",
             "fixed-time reaching-law gain gamma2, Eq. (26)",
@@ -136,11 +132,11 @@ fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
         stored!(|c, _| c.gains.fixed_time.gamma2),
     );
     t.real(
-        gain("beta2", "", "fixed-time reaching-law gain beta2, Eq. (26)"),
+        Decl::parameter("beta2", "", "fixed-time reaching-law gain beta2, Eq. (26)"),
         stored!(|c, _| c.gains.fixed_time.beta2),
     );
     t.real(
-        gain(
+        Decl::parameter(
             "e_floor",
             "rad",
             "lower bound on |e_r| in the singular term |e_r|^(a2-1) de_r/dt of Eq. (38)",
@@ -148,11 +144,11 @@ fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
         stored!(|c, _| c.gains.fixed_time.e_floor),
     );
     t.real(
-        gain("lambda", "1/s", "ISM sliding surface s = de/dt + lambda e"),
+        Decl::parameter("lambda", "1/s", "ISM sliding surface s = de/dt + lambda e"),
         stored!(|c, _| c.gains.sliding.lambda),
     );
     t.real(
-        gain(
+        Decl::parameter(
             "epsilon",
             "rad/s2",
             "ISM switching gain: d s/dt = -epsilon sat(s/boundary_layer)",
@@ -160,7 +156,7 @@ fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
         stored!(|c, _| c.gains.sliding.epsilon),
     );
     t.real(
-        gain(
+        Decl::parameter(
             "boundary_layer",
             "rad/s",
             "ISM boundary-layer width (0: the pure sgn of the paper)",
@@ -173,7 +169,7 @@ fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
 fn trajectory_gains(t: &mut TableBuilder<IfsmController>) {
     let kc = "flexible compensation K_c = diag(kc1, kc2), Eq. (12)";
     t.reals(
-        ["kc1", "kc2"].map(|n| gain(n, "", kc)),
+        ["kc1", "kc2"].map(|n| Decl::parameter(n, "", kc)),
         stored!(|c, i| c.gains.kc[i]),
     );
     t.reals(
@@ -182,7 +178,7 @@ fn trajectory_gains(t: &mut TableBuilder<IfsmController>) {
             ("k1_1", "hybrid generator damping K1 (joint 1), Eq. (36)"),
             ("k1_2", "hybrid generator damping K1 (joint 2), Eq. (36)"),
         ]
-        .map(|(n, d)| gain(n, "1/s", d)),
+        .map(|(n, d)| Decl::parameter(n, "1/s", d)),
         stored!(|c, i| c.gains.k1[i]),
     );
     t.reals(
@@ -191,7 +187,7 @@ fn trajectory_gains(t: &mut TableBuilder<IfsmController>) {
             ("k2_1", "hybrid generator stiffness K2 (joint 1), Eq. (36)"),
             ("k2_2", "hybrid generator stiffness K2 (joint 2), Eq. (36)"),
         ]
-        .map(|(n, d)| gain(n, "1/s2", d)),
+        .map(|(n, d)| Decl::parameter(n, "1/s2", d)),
         stored!(|c, i| c.gains.k2[i]),
     );
 }
@@ -217,11 +213,11 @@ fn lqr_weights(t: &mut TableBuilder<IfsmController>) {
                 "virtual-force LQR weight Q_s on the error rates",
             ),
         ]
-        .map(|(n, d)| gain(n, "", d)),
+        .map(|(n, d)| Decl::parameter(n, "", d)),
         stored!(|c, i| c.gains.qs[i]),
     );
     t.real(
-        gain("rs", "", "virtual-force LQR weight R_s = rs I"),
+        Decl::parameter("rs", "", "virtual-force LQR weight R_s = rs I"),
         stored!(|c, _| c.gains.rs),
     );
     t.reals(
@@ -240,11 +236,11 @@ fn lqr_weights(t: &mut TableBuilder<IfsmController>) {
                 "fast LQR weight Q_f on the joint deflection rates",
             ),
         ]
-        .map(|(n, d)| gain(n, "", d)),
+        .map(|(n, d)| Decl::parameter(n, "", d)),
         stored!(|c, i| c.gains.qf[i]),
     );
     t.real(
-        gain("rf", "", "fast LQR weight R_f = rf I"),
+        Decl::parameter("rf", "", "fast LQR weight R_f = rf I"),
         stored!(|c, _| c.gains.rf),
     );
 }
@@ -253,19 +249,19 @@ fn lqr_weights(t: &mut TableBuilder<IfsmController>) {
 /// the configuration the LQR gains are designed at.
 fn limits_and_design(t: &mut TableBuilder<IfsmController>) {
     t.real(
-        gain("elastic_compensation", "", ELASTIC_COMPENSATION),
+        Decl::parameter("elastic_compensation", "", ELASTIC_COMPENSATION),
         stored!(|c, _| c.gains.elastic_compensation),
     );
     t.real(
-        gain("reanchor", "rad", REANCHOR),
+        Decl::parameter("reanchor", "rad", REANCHOR),
         stored!(|c, _| c.gains.reanchor),
     );
     t.reals(
-        ["tau_max0", "tau_max_m1", "tau_max_m2"].map(|n| gain(n, "N.m", TAU_MAX)),
+        ["tau_max0", "tau_max_m1", "tau_max_m2"].map(|n| Decl::parameter(n, "N.m", TAU_MAX)),
         stored!(|c, i| c.gains.tau_max[i]),
     );
     t.reals(
-        ["design_q0", "design_q1", "design_q2"].map(|n| gain(n, "rad", DESIGN)),
+        ["design_q0", "design_q1", "design_q2"].map(|n| Decl::parameter(n, "rad", DESIGN)),
         stored!(|c, i| c.design.q[i]),
     );
 }
