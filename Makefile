@@ -24,13 +24,19 @@ $(FMI_SIM):
 	$(CARGO) install fmi-sim --locked --version $(FMI_SIM_VERSION) --root $(TOOLS)
 
 ## setup: Python virtual environment from tests/requirements.txt, with the project's own
-## package python/ (spacerobot: the master, demo, reproduction, sweep) installed editable
-setup: $(VENV)/.installed
-$(VENV)/.installed: tests/requirements.txt python/pyproject.toml
+## package python/ (spacerobot: the master, demo, reproduction, sweep) installed editable;
+## its native engine (spacerobot._engine: the crates cosim and python/engine, pyo3) is
+## built by maturin (release) and rebuilt when their sources change
+ENGINE_SOURCES = $(wildcard cosim/Cargo.toml cosim/src/*.rs python/engine/Cargo.toml python/engine/src/*.rs \
+                            fmi2-export/src/importer/*) Cargo.lock
+setup: $(VENV)/.engine
+$(VENV)/.installed: tests/requirements.txt
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --upgrade pip
 	$(VENV)/bin/pip install --quiet -r tests/requirements.txt
-	$(VENV)/bin/pip install --quiet --no-deps -e python
+	touch $@
+$(VENV)/.engine: $(VENV)/.installed python/pyproject.toml $(ENGINE_SOURCES)
+	PATH="$(abspath $(VENV))/bin:$$PATH" $(VENV)/bin/pip install --quiet --no-deps --no-build-isolation -e python
 	touch $@
 
 ## fmus: build the shared objects for this machine and write dist/*.fmu (quick; make demo
@@ -90,7 +96,7 @@ figures: setup fmus
 ## (the conformance tests load the FMU shared objects, which `cargo test` does not build)
 rust-test:
 	$(CARGO) build --release --lib -p fmu-plant -p fmu-controller
-	$(CARGO) test --workspace --release
+	$(CARGO) test --workspace --release --exclude spacerobot-engine  # the extension: built by maturin, tested by pytest
 
 ## pytest: FMPy (and the other importers') tests on the FMUs in dist/, a test file per
 ## worker on PYTEST_WORKERS processes (pytest-xdist; 0 runs them in this process)

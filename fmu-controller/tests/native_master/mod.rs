@@ -36,11 +36,11 @@ pub fn libraries() -> (Library, Library) {
 /// (`fmi2_export::importer::ClosedLoop`); `plant_tolerance` is handed to the plant's
 /// `fmi2SetupExperiment` (None: its default rtol), `plant_start` are start values of the
 /// plant. Step it with `step(k as f64 * STEP, STEP)`.
-pub fn closed_loop<'a>(
-    (pl, cl): &'a (Library, Library),
+pub fn closed_loop(
+    (pl, cl): &(Library, Library),
     plant_tolerance: Option<f64>,
     plant_start: &[(u32, f64)],
-) -> ClosedLoop<'a> {
+) -> ClosedLoop {
     let (pi, ci) = (
         fmu_plant::variables::info(),
         fmu_controller::variables::info(),

@@ -59,7 +59,7 @@ fn outputs(info: &ModelInfo) -> Vec<(&'static str, u32)> {
 }
 
 /// An initialised Co-Simulation instance of the FMU described by `info`.
-fn instance<'a>(lib: &'a Library, name: &str, info: &ModelInfo) -> Result<Slave<'a>, String> {
+fn instance(lib: &Library, name: &str, info: &ModelInfo) -> Result<Slave, String> {
     let mut slave = lib.instantiate(name, &model_description::guid(info))?;
     slave
         .initialize(None, &[])

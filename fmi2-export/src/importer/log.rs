@@ -1,0 +1,127 @@
+//! The log lines an FMU sends to its importer's logger callback, captured per instance.
+//!
+//! The callback itself is C (`logger.c`: the FMI 2.0 logger is variadic, printf-style); it
+//! formats the message and calls [`fmi2_export_importer_log_line`] with the
+//! `componentEnvironment` the instance was created with, which is that instance's
+//! [`LogSink`]. A line is kept in the sink until the importer takes it.
+
+use crate::fmi_sys::fmi2 as f;
+use std::ffi::{CStr, c_char, c_void};
+use std::sync::Mutex;
+
+/// One message of an FMU, as its logger callback received it (the message formatted).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LogLine {
+    /// The instance name the FMU gave.
+    pub instance: String,
+    /// The status of the message (an `fmi2Status` value).
+    pub status: i32,
+    /// The log category.
+    pub category: String,
+    /// The formatted message.
+    pub message: String,
+}
+
+impl LogLine {
+    /// The status as FMI names it in lower case: "ok", "warning", "discard", "error",
+    /// "fatal", "pending" (the number for any other value).
+    pub fn status_name(&self) -> String {
+        status_name(self.status)
+    }
+}
+
+/// `"ok"` … `"pending"` for an `fmi2Status` value (the number for any other).
+pub fn status_name(status: i32) -> String {
+    const NAMES: [&str; 6] = ["ok", "warning", "discard", "error", "fatal", "pending"];
+    usize::try_from(status)
+        .ok()
+        .and_then(|i| NAMES.get(i))
+        .map_or_else(|| status.to_string(), |s| (*s).to_owned())
+}
+
+/// Where the lines of an instance go; its address is the instance's
+/// `componentEnvironment`, so the instance holds it (in an `Arc`) until it is freed.
+#[derive(Debug, Default)]
+pub struct LogSink {
+    lines: Mutex<Vec<LogLine>>,
+}
+
+impl LogSink {
+    /// The lines received since the last call, oldest first.
+    pub fn take(&self) -> Vec<LogLine> {
+        std::mem::take(&mut *self.lines.lock().unwrap_or_else(|p| p.into_inner()))
+    }
+
+    /// A copy of the lines waiting, oldest first.
+    pub fn peek(&self) -> Vec<LogLine> {
+        self.lines.lock().unwrap_or_else(|p| p.into_inner()).clone()
+    }
+
+    /// Whether no line is waiting.
+    pub fn is_empty(&self) -> bool {
+        self.lines
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .is_empty()
+    }
+
+    fn push(&self, line: LogLine) {
+        self.lines
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .push(line);
+    }
+}
+
+unsafe extern "C" {
+    /// The variadic logger of `logger.c`, passed to `fmi2Instantiate`.
+    pub(super) fn fmi2_export_importer_logger(
+        env: f::fmi2ComponentEnvironment,
+        instance: f::fmi2String,
+        status: f::fmi2Status,
+        category: f::fmi2String,
+        message: f::fmi2String,
+        ...
+    );
+}
+
+/// Called by `logger.c` with a formatted line; `env` is the instance's [`LogSink`].
+/// Never unwinds into C: a panic (none is expected) drops the line.
+#[unsafe(no_mangle)]
+extern "C" fn fmi2_export_importer_log_line(
+    env: *mut c_void,
+    instance: *const c_char,
+    status: f::fmi2Status,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let text = |p: *const c_char| {
+        if p.is_null() {
+            String::new()
+        } else {
+            // SAFETY: the FMU passes NUL-terminated strings (FMI 2.0, 2.1.5), and the
+            // message is logger.c's own NUL-terminated buffer.
+            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+        }
+    };
+    let _ = std::panic::catch_unwind(|| {
+        let line = LogLine {
+            instance: text(instance),
+            status: status as i32,
+            category: text(category),
+            message: text(message),
+        };
+        if env.is_null() {
+            eprintln!(
+                "[{}] {}: {}",
+                line.instance,
+                line.status_name(),
+                line.message
+            );
+        } else {
+            // SAFETY: a non-NULL `env` is the `LogSink` this importer gave the instance,
+            // held by the instance until after fmi2FreeInstance.
+            unsafe { &*(env as *const LogSink) }.push(line);
+        }
+    });
+}
