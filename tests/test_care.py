@@ -1,4 +1,4 @@
-"""The Rust Riccati solver (flexrobot::care, through `flexrobot-care`) against scipy."""
+"""The Rust Riccati solver (numerics::care, through `flexrobot-care` of spacerobot-study) against scipy."""
 
 import subprocess
 
@@ -13,7 +13,7 @@ BIN = ROOT / "target" / "release" / "flexrobot-care"
 @pytest.fixture(scope="module")
 def care():
     subprocess.run(
-        ["cargo", "build", "--release", "--quiet", "-p", "flexrobot", "--bin", "flexrobot-care"], cwd=ROOT, check=True
+        ["cargo", "build", "--release", "--quiet", "-p", "spacerobot-study", "--bin", "flexrobot-care"], cwd=ROOT, check=True
     )
     return str(BIN)
 

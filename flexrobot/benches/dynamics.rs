@@ -2,9 +2,9 @@
 //! generalised-particle sums it replaced: `cargo bench -p flexrobot`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use flexrobot::integrate::{Integrator, Method, Tolerances};
 use flexrobot::state::{N_DOF, N_STATES, initial_state};
 use flexrobot::{Inputs, Params, Robot};
+use numerics::integrate::{Integrator, Method, Tolerances};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -23,7 +23,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("derivative_by_particles (reference D, h)", |b| {
         b.iter(|| robot.derivative_by_particles(black_box(&y), black_box(&u)))
     });
-    let (x, xd) = flexrobot::dynamics::split(&y);
+    let (x, xd) = flexrobot::state::split(&y);
     c.bench_function("mass_and_bias", |b| {
         b.iter(|| robot.mass_and_bias(black_box(&x), black_box(&xd)))
     });

@@ -21,18 +21,13 @@
 //! the Lagrangian ([`crate::generated::lagrangian`]), about five times cheaper, and is what
 //! the model uses.
 
-use crate::finite::first_non_finite;
 use crate::generated::lagrangian::{self, N_COEFFICIENTS};
 use crate::generated::mass_solve;
 use crate::kinematics::{LinkIntegrals, N_SHAPES, link_vectors};
 use crate::params::{ParamError, Params};
-use crate::state::{DELTA, N_DOF, N_X, Q0, Q1, QB, QM, State, joint_deflection};
-use nalgebra::{SMatrix, SVector};
-
-/// 8-vector over the coordinates of D.
-pub type Vec8 = SVector<f64, N_X>;
-/// 8×8 matrix over the coordinates of D.
-pub type Mat8 = SMatrix<f64, N_X, N_X>;
+use crate::state::{DELTA, Mat8, N_DOF, N_X, Q0, Q1, QB, QM, State, Vec8, joint_deflection, split};
+use nalgebra::SMatrix;
+use numerics::finite::first_non_finite;
 
 /// The external inputs, held constant over a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -168,7 +163,7 @@ impl Robot {
     }
 
     /// [`Self::derivative`] after [`Self::check_domain`], at time t: the right-hand side
-    /// that the plant FMU and [`crate::scenario`] integrate, its error the message a failed
+    /// that the plant FMU and [`spacerobot_study::scenario`] integrate, its error the message a failed
     /// step reports ("at t = … s: …", naming the variable).
     #[inline]
     pub fn checked_derivative(&self, t: f64, y: &State, u: &Inputs) -> Result<State, String> {
@@ -239,14 +234,6 @@ impl Robot {
                 .map(|k| (u.tau_m[k] + u.d[1 + k]) * y[N_DOF + QM + k])
                 .sum::<f64>()
     }
-}
-
-/// x and ẋ of a state.
-pub fn split(y: &State) -> (Vec8, Vec8) {
-    (
-        y.fixed_rows::<N_X>(0).into_owned(),
-        y.fixed_rows::<N_X>(N_DOF).into_owned(),
-    )
 }
 
 /// A state outside the domain where the model is physically meaningful.

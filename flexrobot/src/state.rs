@@ -3,7 +3,7 @@
 //! Layout: `y = [x, q_m, ẋ, q̇_m]` with `x = [q_b, q0, q1, q2, δ11, δ12, δ21, δ22]`
 //! (the 8 coordinates of the mass matrix D) and `q_m = [q_m1, q_m2]`.
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 
 /// Coordinates of the mass matrix D: q_b, q0, q1, q2 and the four modal coordinates.
 pub const N_X: usize = 8;
@@ -27,6 +27,18 @@ pub const QM: usize = N_X;
 
 /// The full state `[x, q_m, ẋ, q̇_m]`.
 pub type State = SVector<f64, N_STATES>;
+/// 8-vector over the coordinates x of D.
+pub type Vec8 = SVector<f64, N_X>;
+/// 8×8 matrix over the coordinates x of D.
+pub type Mat8 = SMatrix<f64, N_X, N_X>;
+
+/// x and ẋ of a state.
+pub fn split(y: &State) -> (Vec8, Vec8) {
+    (
+        y.fixed_rows::<N_X>(0).into_owned(),
+        y.fixed_rows::<N_X>(N_DOF).into_owned(),
+    )
+}
 
 /// Name, unit, description and the paper's initial value (Sec. 5) of one coordinate.
 #[derive(Clone, Copy, Debug, PartialEq)]

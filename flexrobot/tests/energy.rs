@@ -1,11 +1,11 @@
 //! Energy conservation, power balance and the base-attitude momentum, integrated with
 //! the default Dormand–Prince 5(4) at tight tolerances (issue: physics tests).
 
-use flexrobot::dynamics::split;
-use flexrobot::integrate::{Integrator, Method, Tolerances};
+use flexrobot::state::split;
 use flexrobot::state::{N_DOF, N_STATES, Q0, initial_state};
 use flexrobot::{Inputs, Params, Robot, State};
 use nalgebra::SVector;
+use numerics::integrate::{Integrator, Method, Tolerances};
 
 /// The paper's configuration with every kind of elasticity deflected and some motion.
 fn deflected_start() -> State {

@@ -8,7 +8,7 @@
 //! h = Ḋ ẋ − ∂T/∂x with central differences of that reference D. Nothing here uses
 //! the generalised-particle algebra of `flexrobot::kinematics`.
 
-use flexrobot::dynamics::{Mat8, Vec8};
+use flexrobot::state::{Mat8, Vec8};
 use flexrobot::{Params, Robot};
 use nalgebra::SMatrix;
 use std::ops::{Add, Mul, Sub};
@@ -325,7 +325,7 @@ fn linearised_frequencies_match_the_prototype() {
     let p = Params::default();
     let robot = Robot::new(p).unwrap();
     let y0 = flexrobot::state::initial_state();
-    let (x0, _) = flexrobot::dynamics::split(&y0);
+    let (x0, _) = flexrobot::state::split(&y0);
     let mut m = SMatrix::<f64, 10, 10>::zeros();
     m.fixed_view_mut::<8, 8>(0, 0)
         .copy_from(&robot.mass_matrix(&x0));

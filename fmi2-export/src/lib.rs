@@ -82,6 +82,7 @@
 
 pub mod abi;
 mod access;
+pub mod choice;
 mod export;
 mod instance;
 pub mod logging;

@@ -2,28 +2,30 @@
 //! (Appl. Sci. 2021, Sec. 3–4) and the comparison laws of Sec. 5, as an FMI 2.0
 //! Co-Simulation FMU.
 //!
-//! A thin adapter over `flexrobot::controller`. Outputs at t are computed from the
+//! A thin adapter over `flexrobot_control::controller` (the `mode` Enumeration of its
+//! laws is [`ModeItem`]). Outputs at t are computed from the
 //! inputs set at t (direct feedthrough); `fmi2DoStep` integrates the hybrid-trajectory
 //! generator (Eq. (36)) across the step with the inputs held.
 #![forbid(unsafe_code)]
 
 pub mod variables;
 
-use flexrobot::controller::{Command, Controller, ControllerGains, Hybrid, Mode};
-use flexrobot::integrate::{Integrator, Method, Tolerances};
-use flexrobot::lqr_design::DesignConfiguration;
 use flexrobot::params::{N_PARAMS, SPECS};
 use flexrobot::state::initial_state;
-use flexrobot::trajectory::{Desired, paper_trajectory};
 use flexrobot::{Params, Robot, State};
+use flexrobot_control::controller::{Command, Controller, Hybrid, Mode};
+use flexrobot_control::gains::ControllerGains;
+use flexrobot_control::lqr_design::DesignConfiguration;
+use flexrobot_control::trajectory::{Desired, paper_trajectory};
 use fmi2_export::serial::{Reader, Writer};
 use fmi2_export::table::Table;
 use fmi2_export::{Experiment, Model, ModelError, ModelResult};
+use numerics::integrate::{Integrator, Method, Tolerances};
 
 /// Step of the RK4 integration of the (linear, slow) hybrid generator within a step [s].
 const HYBRID_STEP: f64 = 1e-3;
 
-flexrobot::choice! {
+fmi2_export::choice! {
     /// The `Trajectory` enumeration: where the desired trajectory comes from.
     pub enum Trajectory {
         /// The paper's trajectory of Sec. 5.
@@ -31,6 +33,34 @@ flexrobot::choice! {
             "q_d0 = cos(pi t/5) - 1, q_d1 = sin(pi t/5), q_d2 = cos(pi t/5) (Sec. 5)";
         /// q_d, q̇_d, q̈_d from the `ref_*` inputs.
         Inputs = 2, "Inputs", "q_d and its first and second derivatives from the ref_* inputs";
+    }
+}
+
+fmi2_export::choice! {
+    /// The `Mode` enumeration: which law ([`Mode`]), named as in the paper (Sec. 5) with
+    /// `_` for its "-".
+    pub enum ModeItem {
+        /// [`Mode::Ifsm`].
+        Ifsm = 1, "IFSM", "fixed-time sliding mode on the hybrid trajectory + fast LQR + \
+            flexible compensation (the paper's IFSM)";
+        /// [`Mode::IfsmNv`].
+        IfsmNv = 2, "IFSM_NV", "fixed-time sliding mode on q_d, no vibration suppression";
+        /// [`Mode::Ism`].
+        Ism = 3, "ISM", "conventional sliding mode (s = de/dt + lambda e) on the hybrid \
+            trajectory + fast LQR";
+        /// [`Mode::IsmNv`].
+        IsmNv = 4, "ISM_NV", "conventional sliding mode on q_d, no vibration suppression";
+    }
+}
+
+impl From<ModeItem> for Mode {
+    fn from(item: ModeItem) -> Self {
+        match item {
+            ModeItem::Ifsm => Mode::Ifsm,
+            ModeItem::IfsmNv => Mode::IfsmNv,
+            ModeItem::Ism => Mode::Ism,
+            ModeItem::IsmNv => Mode::IsmNv,
+        }
     }
 }
 
@@ -55,7 +85,7 @@ pub struct IfsmController {
     gains: ControllerGains,
     /// Where both LQR gains are designed (parameters `design_q0..2`), never the inputs.
     design: DesignConfiguration,
-    mode: Mode,
+    mode: ModeItem,
     trajectory: Trajectory,
     eh_from_state: bool,
     /// Current time (start of the next step).
@@ -77,7 +107,7 @@ impl Default for IfsmController {
             nominal: SPECS.map(|s| s.default),
             gains: ControllerGains::default(),
             design: DesignConfiguration::default(),
-            mode: Mode::Ifsm,
+            mode: ModeItem::Ifsm,
             trajectory: Trajectory::Paper,
             eh_from_state: true,
             time: 0.0,
@@ -120,7 +150,7 @@ impl IfsmController {
         self.design
             .validate()
             .map_err(|e| ModelError::error(e.to_string()))?;
-        Controller::new(self.mode, nominal, self.gains, &self.design)
+        Controller::new(self.mode.into(), nominal, self.gains, &self.design)
             .map_err(|e| ModelError::error(e.to_string()))
     }
 
@@ -197,7 +227,9 @@ impl IfsmController {
 /// are bit-identical with and without the cache. A failed design (its error, with the
 /// same message) is kept too: a Riccati equation without a solution is the slowest case.
 mod designs {
-    use super::{Controller, ControllerGains, DesignConfiguration, Mode, ModelResult, N_PARAMS};
+    use super::{
+        Controller, ControllerGains, DesignConfiguration, ModeItem, ModelResult, N_PARAMS,
+    };
     use std::collections::VecDeque;
     use std::sync::{Mutex, MutexGuard, PoisonError};
 
@@ -213,7 +245,7 @@ mod designs {
     /// -0.0 from 0.0), so equal keys mean bit-equal inputs (NaN aside, which the design
     /// rejects).
     pub(super) fn key(
-        mode: Mode,
+        mode: ModeItem,
         nominal: &[f64; N_PARAMS],
         gains: &ControllerGains,
         design: &DesignConfiguration,
@@ -363,7 +395,7 @@ mod tests {
             |m: &mut IfsmController| m.gains.qs[0] = 4e3,
             |m: &mut IfsmController| m.nominal[0] *= 1.01,
             |m: &mut IfsmController| m.design.q[1] = 0.2,
-            |m: &mut IfsmController| m.mode = Mode::Ism,
+            |m: &mut IfsmController| m.mode = ModeItem::Ism,
             |m: &mut IfsmController| m.gains.tau_max[0] = -0.0,
         ] {
             change(&mut m);

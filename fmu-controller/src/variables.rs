@@ -3,8 +3,7 @@
 //! contract). Value references, `modelDescription.xml`, dispatch and the FMU-state field
 //! list follow from [`table`].
 
-use crate::{IfsmController, Trajectory};
-use flexrobot::controller::Mode;
+use crate::{IfsmController, ModeItem, Trajectory};
 use flexrobot::params::SPECS;
 use flexrobot::state::{COORDINATES, N_DOF};
 use fmi2_export::table::{Access, Decl, Depends, Table, TableBuilder};
@@ -349,7 +348,7 @@ fn declare() -> Table<IfsmController> {
     t.enumeration(
         Decl::parameter("mode", "", "control law"),
         "Mode",
-        Mode::ALL.map(|m| (m.name(), i32::from(m), m.description())),
+        ModeItem::ALL.map(|m| (m.name(), i32::from(m), m.description())),
         stored_enum!(|c| c.mode),
     );
     t.enumeration(

@@ -10,15 +10,15 @@
 pub mod variables;
 
 use flexrobot::dynamics::DynamicsError;
-use flexrobot::integrate::{ConfigError, IntegrateError, Integrator, Method, Tolerances};
 use flexrobot::params::{N_PARAMS, SPECS};
 use flexrobot::state::{COORDINATES, N_DOF, N_STATES, initial_state};
 use flexrobot::{Inputs, Params, Robot, State};
 use fmi2_export::serial::{Reader, Writer};
 use fmi2_export::table::Table;
 use fmi2_export::{Experiment, Model, ModelError, ModelResult};
+use numerics::integrate::{ConfigError, IntegrateError, Integrator, Method, Tolerances};
 
-flexrobot::choice! {
+fmi2_export::choice! {
     /// The `Integrator` enumeration: how `fmi2DoStep` integrates.
     pub enum IntegratorKind {
         /// Embedded Runge–Kutta 5(4), error-controlled (`rtol`, `atol`).

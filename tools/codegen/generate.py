@@ -249,7 +249,7 @@ def render_lagrangian(d, h):
         "",
         "#![allow(clippy::all)]",
         "",
-        "use crate::dynamics::{Mat8, Vec8};",
+        "use crate::state::{Mat8, Vec8};",
         "use crate::trig::sin_cos;",
         "use nalgebra::Matrix4;",
         "",
@@ -275,15 +275,15 @@ def render_lagrangian(d, h):
         "",
         "/// D(x) and h(x, ẋ) for the coefficients `k` of the robot's parameters.",
         "#[inline]",
-        "pub fn mass_and_bias(k: &[f64; N_COEFFICIENTS], x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {",
+        "pub fn mass_and_bias(k: &[f64; N_COEFFICIENTS], x: &Vec8, x_dot: &Vec8) -> (Mat8, Vec8) {",
     ]
     used = set().union(*(e.free_symbols for e in exprs)) | {Q1, Q2}
     lines += [f"    let {s.name} = x[{i}];" for i, s in enumerate(X) if s in used]
-    lines += [f"    let {s.name} = xd[{i}];" for i, s in enumerate(XD) if s in used]
+    lines += [f"    let {s.name} = x_dot[{i}];" for i, s in enumerate(XD) if s in used]
     lines += [
-        "    let w0 = xd[1];",
-        "    let w1 = w0 + xd[2];",
-        "    let w2 = w1 + xd[3];",
+        "    let w0 = x_dot[1];",
+        "    let w1 = w0 + x_dot[2];",
+        "    let w2 = w1 + x_dot[3];",
         "    let (s1, c1) = sin_cos(q1);",
         "    let (s2, c2) = sin_cos(q2);",
         "    let c12 = c1 * c2 - s1 * s2;",
@@ -342,7 +342,7 @@ def render_solve(d):
         "",
         "#![allow(clippy::all)]",
         "",
-        "use crate::dynamics::{Mat8, Vec8};",
+        "use crate::state::{Mat8, Vec8};",
         "",
         "/// ẍ with D ẍ = b, or `None` if D is not positive definite. Reads the lower triangle of D.",
         "#[inline]",

@@ -9,7 +9,7 @@
 
 #![allow(clippy::all)]
 
-use crate::dynamics::{Mat8, Vec8};
+use crate::state::{Mat8, Vec8};
 use crate::trig::sin_cos;
 use nalgebra::Matrix4;
 
@@ -75,7 +75,7 @@ pub fn coefficients(
 
 /// D(x) and h(x, ẋ) for the coefficients `k` of the robot's parameters.
 #[inline]
-pub fn mass_and_bias(k: &[f64; N_COEFFICIENTS], x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {
+pub fn mass_and_bias(k: &[f64; N_COEFFICIENTS], x: &Vec8, x_dot: &Vec8) -> (Mat8, Vec8) {
     let q_b = x[0];
     let q1 = x[2];
     let q2 = x[3];
@@ -83,14 +83,14 @@ pub fn mass_and_bias(k: &[f64; N_COEFFICIENTS], x: &Vec8, xd: &Vec8) -> (Mat8, V
     let d12 = x[5];
     let d21 = x[6];
     let d22 = x[7];
-    let v_qb = xd[0];
-    let v_d11 = xd[4];
-    let v_d12 = xd[5];
-    let v_d21 = xd[6];
-    let v_d22 = xd[7];
-    let w0 = xd[1];
-    let w1 = w0 + xd[2];
-    let w2 = w1 + xd[3];
+    let v_qb = x_dot[0];
+    let v_d11 = x_dot[4];
+    let v_d12 = x_dot[5];
+    let v_d21 = x_dot[6];
+    let v_d22 = x_dot[7];
+    let w0 = x_dot[1];
+    let w1 = w0 + x_dot[2];
+    let w2 = w1 + x_dot[3];
     let (s1, c1) = sin_cos(q1);
     let (s2, c2) = sin_cos(q2);
     let c12 = c1 * c2 - s1 * s2;

@@ -7,7 +7,7 @@
 
 #![allow(clippy::all)]
 
-use crate::dynamics::{Mat8, Vec8};
+use crate::state::{Mat8, Vec8};
 
 /// ẍ with D ẍ = b, or `None` if D is not positive definite. Reads the lower triangle of D.
 #[inline]

@@ -4,11 +4,12 @@
 //! trajectory under masters that feed zeros or stale values at the start.
 
 use flexrobot::State;
-use flexrobot::controller::{Controller, ControllerError, ControllerGains, Mode};
-use flexrobot::lqr_design::{DesignConfiguration, LqrGains};
-use flexrobot::scenario::{Coupling, Scenario};
 use flexrobot::state::{Q0, initial_state};
 use flexrobot::{Params, Robot};
+use flexrobot_control::controller::{Controller, Mode};
+use flexrobot_control::gains::{ControllerError, ControllerGains};
+use flexrobot_control::lqr_design::{DesignConfiguration, LqrGains};
+use spacerobot_study::scenario::{Coupling, Scenario};
 
 fn design(gains: ControllerGains, c: &DesignConfiguration) -> Result<Controller, ControllerError> {
     Controller::new(Mode::Ifsm, Robot::new(Params::default()).unwrap(), gains, c)

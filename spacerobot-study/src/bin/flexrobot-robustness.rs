@@ -1,10 +1,10 @@
-//! `flexrobot-robustness`: the paper's closed-loop scenario (`flexrobot::scenario`) on
+//! `flexrobot-robustness`: the paper's closed-loop scenario (`spacerobot_study::scenario`) on
 //! many nominal models, deterministic and fast (no FMI): the reference harness of the
 //! controller's robustness study (docs/CONTROLLER.md).
 //!
 //! ```text
 //! flexrobot-robustness single [OPTIONS]          one run, nominal = plant (× --scale)
-//! flexrobot-robustness draws  [OPTIONS]          --draws N seeded draws (flexrobot::uncertainty)
+//! flexrobot-robustness draws  [OPTIONS]          --draws N seeded draws (spacerobot_study::uncertainty)
 //! flexrobot-robustness oat    [OPTIONS]          each nominal_* alone at × --factors
 //! flexrobot-robustness eig    [OPTIONS]          modes of the loop linearised at rest at --at
 //!
@@ -35,12 +35,13 @@
 //! (completed and every |e_i| < 0.0199 rad on 5.6–10 s) and the peaks.
 #![forbid(unsafe_code)]
 
-use flexrobot::controller::{ControllerGains, Mode};
-use flexrobot::linearisation::{LoopMode, closed_loop_modes};
 use flexrobot::params::{N_PARAMS, SPECS};
-use flexrobot::scenario::{Coupling, Metrics, Sample, Scenario};
-use flexrobot::sliding_mode::OddRatio;
-use flexrobot::uncertainty::{Spread, factors, scaled};
+use flexrobot_control::controller::Mode;
+use flexrobot_control::gains::ControllerGains;
+use flexrobot_control::sliding_mode::OddRatio;
+use spacerobot_study::linearisation::{LoopMode, closed_loop_modes};
+use spacerobot_study::scenario::{Coupling, Metrics, Sample, Scenario};
+use spacerobot_study::uncertainty::{Spread, factors, scaled};
 use std::fmt::Write as _;
 use std::io::Write as _;
 
@@ -170,7 +171,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
         threads: 1,
         csv: None,
         record: None,
-        at: flexrobot::lqr_design::DesignConfiguration::default().q,
+        at: flexrobot_control::lqr_design::DesignConfiguration::default().q,
         eps: 1e-6,
     };
     let num = |s: Option<&String>, what: &str| -> Result<f64, String> {

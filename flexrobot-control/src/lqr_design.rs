@@ -9,10 +9,10 @@
 //! start configuration (Sec. 5), the one at which the FMU was always designed in the
 //! paper scenario, so the default design is unchanged.
 
-use crate::controller::{ControllerError, ControllerGains};
 use crate::decomposition::{fast_subsystem, slow_subsystem, virtual_force_system};
-use crate::dynamics::{Robot, Vec8, split};
-use crate::state::{COORDINATES, Q0, QM, State};
+use crate::gains::{ControllerError, ControllerGains};
+use flexrobot::Robot;
+use flexrobot::state::{COORDINATES, Q0, QM, State, Vec8, split};
 use nalgebra::{DMatrix, SMatrix, SVector};
 
 /// The configuration at which both LQR gains are designed: the rigid angles
@@ -139,7 +139,7 @@ pub struct LqrGains {
     pub kf: SMatrix<f64, 2, 6>,
 }
 
-/// Solves both problems of [`lqr_problems`] (Riccati solver of [`crate::care`]).
+/// Solves both problems of [`lqr_problems`] (Riccati solver of [`numerics::care`]).
 pub fn design(
     nominal: &Robot,
     gains: &ControllerGains,
@@ -148,7 +148,7 @@ pub fn design(
     configuration.validate()?;
     let [slow, fast] = lqr_problems(nominal, gains, configuration)?;
     let solve = |p: &LqrProblem| {
-        crate::care::lqr_gain(&p.a, &p.b, &p.q, &p.r).map_err(|error| ControllerError::Lqr {
+        numerics::care::lqr_gain(&p.a, &p.b, &p.q, &p.r).map_err(|error| ControllerError::Lqr {
             which: p.name,
             error,
         })
@@ -162,7 +162,7 @@ pub fn design(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::state::initial_state;
+    use flexrobot::state::initial_state;
 
     #[test]
     fn the_default_configuration_is_the_paper_start_state() {

@@ -4,8 +4,8 @@
 //!
 //! All functions take the *controller's nominal* [`Robot`], never the plant's.
 
-use crate::dynamics::{Mat8, Robot, Vec8};
-use crate::state::{DELTA, Q0, QB};
+use flexrobot::Robot;
+use flexrobot::state::{DELTA, Mat8, Q0, QB, Vec8};
 use nalgebra::{Matrix2, Matrix3, Matrix4, SMatrix, Vector3, Vector4};
 
 /// Rigid coordinates q = [q0, q1, q2] and modal coordinates δ, as 3 + 4 blocks of x.

@@ -1,7 +1,7 @@
 //! Seeded draws of the controller's nominal model around the plant's parameters: the
 //! model uncertainty of the robustness study (docs/CONTROLLER.md).
 //!
-//! Draw `index` of `seed` multiplies parameter j (in [`crate::params::SPECS`] order) by
+//! Draw `index` of `seed` multiplies parameter j (in [`flexrobot::params::SPECS`] order) by
 //! 1 + s_j (2u_j − 1), with u_0 … u_13 the first 14 outputs of SplitMix64 (Steele, Lea &
 //! Flood 2014) seeded with `seed·0x9E3779B97F4A7C15 ⊕ index·0xD1B54A32D192ED03`, as
 //! u = (x >> 11)·2⁻⁵³. The spread s_j is [`Spread::lengths`] for the lengths l0, l1, l2
@@ -10,9 +10,9 @@
 //! spreads draw the same directions (common random numbers): a comparison of spreads or
 //! of controllers on the same seed is paired.
 
-use crate::params::{N_PARAMS, Params};
+use flexrobot::params::{N_PARAMS, Params};
 
-/// Indices of the lengths l0, l1, l2 in [`crate::params::SPECS`] order.
+/// Indices of the lengths l0, l1, l2 in [`flexrobot::params::SPECS`] order.
 pub const LENGTHS: [usize; 3] = [0, 6, 7];
 
 /// Relative half-widths of the uniform draws.

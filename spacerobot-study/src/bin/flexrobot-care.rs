@@ -1,4 +1,4 @@
-//! `flexrobot-care`: the Riccati solver of `flexrobot::care` on the command line, so
+//! `flexrobot-care`: the Riccati solver of `numerics::care` on the command line, so
 //! that tests can check it against an independent implementation (scipy).
 //!
 //! - `flexrobot-care solve` reads `n m` then A (n×n), B (n×m), Q (n×n), R (m×m),
@@ -10,11 +10,11 @@
 //!   `<name>\n n m\n A B Q R P` in the same format.
 #![forbid(unsafe_code)]
 
-use flexrobot::care::solve_care;
-use flexrobot::controller::ControllerGains;
-use flexrobot::lqr_design::{DesignConfiguration, lqr_problems};
 use flexrobot::{Params, Robot};
+use flexrobot_control::gains::ControllerGains;
+use flexrobot_control::lqr_design::{DesignConfiguration, lqr_problems};
 use nalgebra::DMatrix;
+use numerics::care::solve_care;
 use std::io::Read;
 
 fn print(m: &DMatrix<f64>) {

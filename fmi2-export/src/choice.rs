@@ -4,7 +4,7 @@
 /// Declares an enum of named choices with the values 1, 2, …:
 ///
 /// ```
-/// flexrobot::choice! {
+/// fmi2_export::choice! {
 ///     /// How to go.
 ///     pub enum Gait {
 ///         /// Slowly.

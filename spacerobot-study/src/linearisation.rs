@@ -15,12 +15,13 @@
 //! modes of the sliding law depend on it (its gain grows as eps shrinks), the flexible
 //! modes hardly do; [`closed_loop_modes`] takes `eps` so that this can be checked.
 
-use crate::controller::{ControllerError, Hybrid};
-use crate::integrate::Method;
-use crate::lqr_design::DesignConfiguration;
 use crate::scenario::{ClosedLoop, Reference, Scenario};
-use crate::state::{COORDINATES, N_DOF, N_STATES, Q1, QM, State};
+use flexrobot::state::{COORDINATES, N_DOF, N_STATES, Q1, QM, State};
+use flexrobot_control::controller::Hybrid;
+use flexrobot_control::gains::ControllerError;
+use flexrobot_control::lqr_design::DesignConfiguration;
 use nalgebra::{Complex, DMatrix, DVector};
+use numerics::integrate::Method;
 
 /// States of the linearised loop: the plant's 20 and the hybrid generator's 6.
 pub const N_LOOP: usize = N_STATES + 6;
@@ -165,11 +166,11 @@ mod tests {
     /// The slow modes (below 60 rad/s) of ISM (linear inside its boundary layer) with the
     /// paper's law, linearised at rest with the links folded, q = (0, 0.3, −1) rad.
     fn slow_modes(
-        nominal: crate::Params,
-        gains: crate::controller::ControllerGains,
+        nominal: flexrobot::Params,
+        gains: flexrobot_control::gains::ControllerGains,
     ) -> Vec<LoopMode> {
         let s = Scenario {
-            mode: crate::controller::Mode::Ism,
+            mode: flexrobot_control::controller::Mode::Ism,
             nominal,
             gains,
             ..Scenario::default()
@@ -184,13 +185,13 @@ mod tests {
     #[test]
     fn a_too_stiff_nominal_link_2_destabilises_a_slow_mode_that_the_robust_compensation_keeps_stable()
      {
-        let paper = crate::controller::ControllerGains::paper_law();
+        let paper = flexrobot_control::gains::ControllerGains::paper_law();
         let stiff = {
-            let mut p = crate::Params::default();
+            let mut p = flexrobot::Params::default();
             p.ei[1] *= 1.2;
             p
         };
-        let nominal = slow_modes(crate::Params::default(), paper);
+        let nominal = slow_modes(flexrobot::Params::default(), paper);
         assert!(
             nominal.iter().all(|m| m.lambda.re < 0.0),
             "{:?}",
@@ -201,7 +202,7 @@ mod tests {
         assert!((worst.frequency() - 29.3).abs() < 1.0, "{worst:?}");
         let joints = worst.shares[QM] + worst.shares[QM + 1];
         assert!(joints > 0.5, "{worst:?}");
-        let robust = crate::controller::ControllerGains {
+        let robust = flexrobot_control::gains::ControllerGains {
             elastic_compensation: 0.8,
             ..paper
         };

@@ -1,9 +1,9 @@
-//! The controller closed around the plant in pure Rust (no FMI, `flexrobot::scenario`):
+//! The controller closed around the plant in pure Rust (no FMI, `spacerobot_study::scenario`):
 //! 1 ms zero-order hold of the command, the plant integrated by Dormand–Prince, the hybrid
 //! trajectory by RK4, as the two FMUs do under `python/spacerobot/cosim.py`.
 
-use flexrobot::controller::Mode;
-use flexrobot::scenario::{Metrics, Scenario, TRACKING_THRESHOLD};
+use flexrobot_control::controller::Mode;
+use spacerobot_study::scenario::{Metrics, Scenario, TRACKING_THRESHOLD};
 
 fn run(mode: Mode) -> Metrics {
     Scenario {

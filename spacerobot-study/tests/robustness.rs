@@ -1,14 +1,15 @@
 //! The default controller against the paper's reachable claims (Sec. 5) and against a
 //! wrong nominal model: lengths within ±2 % (measured on a real robot), the other 11
-//! parameters within ±20 % (estimated), drawn by `flexrobot::uncertainty`.
+//! parameters within ±20 % (estimated), drawn by `spacerobot_study::uncertainty`.
 //! docs/CONTROLLER.md ("Robustness to the nominal model") and docs/RESULTS.md ("Drawn
 //! nominal models through the FMUs") hold the numbers on 1000 draws.
 
-use flexrobot::controller::ControllerGains;
+use flexrobot::Params;
 use flexrobot::params::SPECS;
-use flexrobot::scenario::{Metrics, Scenario};
-use flexrobot::uncertainty::{Spread, factors, scaled};
-use flexrobot::{Params, uncertainty};
+use flexrobot_control::gains::ControllerGains;
+use spacerobot_study::scenario::{Metrics, Scenario};
+use spacerobot_study::uncertainty;
+use spacerobot_study::uncertainty::{Spread, factors, scaled};
 
 fn with_nominal(nominal: Params, gains: ControllerGains) -> Metrics {
     Scenario {

@@ -22,12 +22,13 @@
 //! \[5.6 s, end\] (the paper's IFSM system convergence bound,
 //! `python/spacerobot/reproduce.py`) and the run reached its end; peaks of |q_b|, |σ_k|, |δ_kj| and |τ| over the whole run.
 
-use crate::controller::{Command, Controller, ControllerError, ControllerGains, Hybrid, Mode};
-use crate::integrate::{IntegrateError, Integrator, Method, Tolerances};
-use crate::lqr_design::DesignConfiguration;
-use crate::state::{DELTA, N_STATES, Q0, QB, State, initial_state, joint_deflection};
-use crate::trajectory::{Desired, paper_trajectory};
-use crate::{Inputs, Params, Robot};
+use flexrobot::state::{DELTA, N_STATES, Q0, QB, State, initial_state, joint_deflection};
+use flexrobot::{Inputs, Params, Robot};
+use flexrobot_control::controller::{Command, Controller, Hybrid, Mode};
+use flexrobot_control::gains::{ControllerError, ControllerGains};
+use flexrobot_control::lqr_design::DesignConfiguration;
+use flexrobot_control::trajectory::{Desired, paper_trajectory};
+use numerics::integrate::{IntegrateError, Integrator, Method, Tolerances};
 use std::fmt;
 
 /// The paper's tracking level: "the error is 0.0199 rad" (Sec. 5) \[rad\].
