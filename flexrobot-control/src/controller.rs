@@ -53,7 +53,7 @@ pub struct Command {
     /// Motor torques τ_m.
     pub tau_m: [f64; 2],
     /// Desired trajectory q_d.
-    pub qd: Vector3<f64>,
+    pub q_desired: Vector3<f64>,
     /// Tracking error e = q − q_d.
     pub e: Vector3<f64>,
     /// Reference the sliding mode tracks (q_h, or q_d for the -NV laws).
@@ -245,44 +245,44 @@ impl Controller {
 
     /// [`Self::hybrid_derivative`] for the virtual force F already computed.
     fn hybrid_derivative_with(&self, force: &Vector3<f64>, z: &Hybrid) -> Hybrid {
-        let (eh, ehd) = (
+        let (eh, eh_dot) = (
             z.fixed_rows::<3>(0).into_owned(),
             z.fixed_rows::<3>(3).into_owned(),
         );
-        let ehdd = force - self.k1 * ehd - self.k2 * eh;
+        let eh_ddot = force - self.k1 * eh_dot - self.k2 * eh;
         let mut dz = Hybrid::zeros();
-        dz.fixed_rows_mut::<3>(0).copy_from(&ehd);
-        dz.fixed_rows_mut::<3>(3).copy_from(&ehdd);
+        dz.fixed_rows_mut::<3>(0).copy_from(&eh_dot);
+        dz.fixed_rows_mut::<3>(3).copy_from(&eh_ddot);
         dz
     }
 
     /// The command for the measured state y, the desired trajectory sample and the hybrid
     /// state z (ignored by the -NV laws). `None` if the nominal model is singular at y.
     pub fn command(&self, y: &State, desired: &Desired, z: &Hybrid) -> Option<Command> {
-        let (x, xd) = split(y);
+        let (x, x_dot) = split(y);
         let q = x.fixed_rows::<3>(Q0).into_owned();
-        let qdot = xd.fixed_rows::<3>(Q0).into_owned();
-        let slow = slow_subsystem(&self.nominal, &self.kc, &x, &xd)?;
+        let q_dot = x_dot.fixed_rows::<3>(Q0).into_owned();
+        let slow = slow_subsystem(&self.nominal, &self.kc, &x, &x_dot)?;
         let force = self.virtual_force(y, desired);
-        let (q_ref, qd_ref, qdd_ref) = if self.mode.suppresses_vibration() {
+        let (q_ref, q_dot_ref, q_ddot_ref) = if self.mode.suppresses_vibration() {
             let dz = self.hybrid_derivative_with(&force, z);
             let eh = z.fixed_rows::<3>(0).into_owned();
-            let ehd = z.fixed_rows::<3>(3).into_owned();
+            let eh_dot = z.fixed_rows::<3>(3).into_owned();
             (
                 desired.q + eh,
-                desired.q_dot + ehd,
+                desired.q_dot + eh_dot,
                 desired.q_ddot + dz.fixed_rows::<3>(3),
             )
         } else {
             (desired.q, desired.q_dot, desired.q_ddot)
         };
-        let (er, erd) = (q - q_ref, qdot - qd_ref);
+        let (er, er_dot) = (q - q_ref, q_dot - q_dot_ref);
         let (v, s) = match self.mode {
-            Mode::Ifsm | Mode::IfsmNv => self.gains.fixed_time.law(&er, &erd),
-            Mode::Ism | Mode::IsmNv => self.gains.sliding.law(&er, &erd),
+            Mode::Ifsm | Mode::IfsmNv => self.gains.fixed_time.law(&er, &er_dot),
+            Mode::Ism | Mode::IsmNv => self.gains.sliding.law(&er, &er_dot),
         };
         let n0 = slow.n - slow.elastic * (1.0 - self.gains.elastic_compensation);
-        let tau_oj = slow.m * (qdd_ref + v) + n0;
+        let tau_oj = slow.m * (q_ddot_ref + v) + n0;
         let tau_ns = Vector2::new(tau_oj[1], tau_oj[2]);
         let p = self.nominal.params();
         let km = Matrix2::from_diagonal(&p.km.into());
@@ -309,7 +309,7 @@ impl Controller {
         Some(Command {
             tau0: limit(tau_oj[0], lim[0]),
             tau_m: [limit(tau_m[0], lim[1]), limit(tau_m[1], lim[2])],
-            qd: desired.q,
+            q_desired: desired.q,
             e: q - desired.q,
             qh: q_ref,
             s,

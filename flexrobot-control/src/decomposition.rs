@@ -38,11 +38,11 @@ fn reflected_motor_inertia(robot: &Robot, kc: &Matrix2<f64>) -> Option<Matrix2<f
 /// Eq. (17)–(18) on the slow manifold (q_b = 0, q̇_b = 0, σ̈ = 0, so q̈_m = q̈_j) at the
 /// configuration x, ẋ (the q_b components are ignored). `None` if R22 or I + K_c is
 /// singular (not for valid parameters and a positive definite K_c).
-pub fn slow_subsystem(robot: &Robot, kc: &Matrix2<f64>, x: &Vec8, xd: &Vec8) -> Option<Slow> {
-    let (mut x, mut xd) = (*x, *xd);
+pub fn slow_subsystem(robot: &Robot, kc: &Matrix2<f64>, x: &Vec8, x_dot: &Vec8) -> Option<Slow> {
+    let (mut x, mut x_dot) = (*x, *x_dot);
     x[QB] = 0.0;
-    xd[QB] = 0.0;
-    let (d, h) = robot.mass_and_bias(&x, &xd);
+    x_dot[QB] = 0.0;
+    let (d, h) = robot.mass_and_bias(&x, &x_dot);
     // R = D_aa + blockdiag(0, (I + K_c)⁻¹ J_m, 0₄) over a = [q0, q1, q2, δ].
     let mut r = d.fixed_view::<7, 7>(Q0, Q0).into_owned();
     let jr = reflected_motor_inertia(robot, kc)?;

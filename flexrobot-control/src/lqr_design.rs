@@ -101,8 +101,8 @@ pub fn lqr_problems(
     design: &DesignConfiguration,
 ) -> Result<[LqrProblem; 2], ControllerError> {
     let (kc, k1, k2) = (diag(gains.kc), diag(gains.k1), diag(gains.k2));
-    let (x, xd): (Vec8, Vec8) = split(&design.state());
-    let slow = slow_subsystem(nominal, &kc, &x, &xd).ok_or(ControllerError::Singular)?;
+    let (x, x_dot): (Vec8, Vec8) = split(&design.state());
+    let slow = slow_subsystem(nominal, &kc, &x, &x_dot).ok_or(ControllerError::Singular)?;
     let (a_s, b_s) = virtual_force_system(&slow, &k1, &k2);
     let q = gains.qs;
     let q_s = diag([

@@ -192,9 +192,9 @@ impl FixedTimeGains {
     }
 
     /// Sliding variable s = ė + γ1 sig(e)^a1 + β1 sig(e)^a2, Eq. (25) (per component).
-    pub fn sliding(&self, e: &Vector3<f64>, ed: &Vector3<f64>) -> Vector3<f64> {
+    pub fn sliding(&self, e: &Vector3<f64>, e_dot: &Vector3<f64>) -> Vector3<f64> {
         Vector3::from_fn(|i, _| {
-            ed[i]
+            e_dot[i]
                 + self.gamma1 * sig(e[i], self.a1.value())
                 + self.beta1 * sig(e[i], self.a2.value())
         })
@@ -207,18 +207,18 @@ impl FixedTimeGains {
     ///     − γ2 2^(−a3) sig(s)^(2a3−1) − β2 2^(−a4) sig(s)^(2a4−1),
     ///
     /// the reaching law that makes V = s²/2 obey V̇ = −γ2 V^a3 − β2 V^a4 (Eq. (26), (31)).
-    pub fn law(&self, e: &Vector3<f64>, ed: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    pub fn law(&self, e: &Vector3<f64>, e_dot: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
         let (a1, a2, a3, a4) = (
             self.a1.value(),
             self.a2.value(),
             self.a3.value(),
             self.a4.value(),
         );
-        let s = self.sliding(e, ed);
+        let s = self.sliding(e, e_dot);
         let (fast, slow) = (self.gamma2 * 2f64.powf(-a3), self.beta2 * 2f64.powf(-a4));
         let v = Vector3::from_fn(|i, _| {
-            let surface = self.gamma1 * a1 * e[i].abs().powf(a1 - 1.0) * ed[i]
-                + self.beta1 * a2 * e[i].abs().max(self.e_floor).powf(a2 - 1.0) * ed[i];
+            let surface = self.gamma1 * a1 * e[i].abs().powf(a1 - 1.0) * e_dot[i]
+                + self.beta1 * a2 * e[i].abs().max(self.e_floor).powf(a2 - 1.0) * e_dot[i];
             let reaching = fast * sig(s[i], 2.0 * a3 - 1.0) + slow * sig(s[i], 2.0 * a4 - 1.0);
             -surface - reaching
         });
@@ -252,13 +252,13 @@ impl SlidingGains {
     }
 
     /// s = ė + λ e.
-    pub fn sliding(&self, e: &Vector3<f64>, ed: &Vector3<f64>) -> Vector3<f64> {
-        ed + e * self.lambda
+    pub fn sliding(&self, e: &Vector3<f64>, e_dot: &Vector3<f64>) -> Vector3<f64> {
+        e_dot + e * self.lambda
     }
 
     /// The law at (e, ė): ë = v = −λ ė − ε sat(s/φ) (sgn s when φ = 0) and s.
-    pub fn law(&self, e: &Vector3<f64>, ed: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
-        let s = self.sliding(e, ed);
+    pub fn law(&self, e: &Vector3<f64>, e_dot: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        let s = self.sliding(e, e_dot);
         let sw = |s: f64| {
             if self.boundary_layer > 0.0 {
                 (s / self.boundary_layer).clamp(-1.0, 1.0)
@@ -266,7 +266,7 @@ impl SlidingGains {
                 s.signum() * (s != 0.0) as u8 as f64
             }
         };
-        let v = Vector3::from_fn(|i, _| -self.lambda * ed[i] - self.epsilon * sw(s[i]));
+        let v = Vector3::from_fn(|i, _| -self.lambda * e_dot[i] - self.epsilon * sw(s[i]));
         (v, s)
     }
 }
@@ -291,20 +291,20 @@ mod tests {
             e_floor: 0.0,
             ..FixedTimeGains::default()
         };
-        let (e, ed) = (Vector3::new(0.3, -0.2, 0.05), Vector3::new(-0.1, 0.4, 0.2));
-        let (v, _) = g.law(&e, &ed);
+        let (e, e_dot) = (Vector3::new(0.3, -0.2, 0.05), Vector3::new(-0.1, 0.4, 0.2));
+        let (v, _) = g.law(&e, &e_dot);
         let h = 1e-6;
-        let s1 = g.sliding(&(e + ed * h), &(ed + v * h));
-        let s0 = g.sliding(&(e - ed * h), &(ed - v * h));
-        let s = g.sliding(&e, &ed);
+        let s1 = g.sliding(&(e + e_dot * h), &(e_dot + v * h));
+        let s0 = g.sliding(&(e - e_dot * h), &(e_dot - v * h));
+        let s = g.sliding(&e, &e_dot);
         for i in 0..3 {
-            let sdot = (s1[i] - s0[i]) / (2.0 * h);
+            let s_dot = (s1[i] - s0[i]) / (2.0 * h);
             let vv = s[i] * s[i] / 2.0;
             let want = -g.gamma2 * vv.powf(1.4) - g.beta2 * vv.powf(7.0 / 9.0);
             assert!(
-                (s[i] * sdot - want).abs() < 1e-6 * want.abs().max(1.0),
+                (s[i] * s_dot - want).abs() < 1e-6 * want.abs().max(1.0),
                 "{i}: {} vs {want}",
-                s[i] * sdot
+                s[i] * s_dot
             );
         }
     }

@@ -23,12 +23,12 @@ fn bench(c: &mut Criterion) {
     c.bench_function("derivative_by_particles (reference D, h)", |b| {
         b.iter(|| robot.derivative_by_particles(black_box(&y), black_box(&u)))
     });
-    let (x, xd) = flexrobot::state::split(&y);
+    let (x, x_dot) = flexrobot::state::split(&y);
     c.bench_function("mass_and_bias", |b| {
-        b.iter(|| robot.mass_and_bias(black_box(&x), black_box(&xd)))
+        b.iter(|| robot.mass_and_bias(black_box(&x), black_box(&x_dot)))
     });
     c.bench_function("mass_and_bias_by_particles (reference)", |b| {
-        b.iter(|| robot.mass_and_bias_by_particles(black_box(&x), black_box(&xd)))
+        b.iter(|| robot.mass_and_bias_by_particles(black_box(&x), black_box(&x_dot)))
     });
     c.bench_function("DormandPrince45 advance 10 ms (rtol 1e-8)", |b| {
         let mut integ: Integrator<N_STATES> =

@@ -99,20 +99,20 @@ impl Robot {
     /// Mass matrix D(x) and Coriolis/centrifugal vector h(x, ẋ) of Eq. (9), by the
     /// generated code.
     #[inline]
-    pub fn mass_and_bias(&self, x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {
-        lagrangian::mass_and_bias(&self.coefficients, x, xd)
+    pub fn mass_and_bias(&self, x: &Vec8, x_dot: &Vec8) -> (Mat8, Vec8) {
+        lagrangian::mass_and_bias(&self.coefficients, x, x_dot)
     }
 
     /// The same D and h by the generalised-particle sums of the module docs, term by term:
     /// the reference the generated code is tested against.
-    pub fn mass_and_bias_by_particles(&self, x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {
+    pub fn mass_and_bias_by_particles(&self, x: &Vec8, x_dot: &Vec8) -> (Mat8, Vec8) {
         let p = &self.params;
         let mut d = Mat8::zeros();
         let mut h = Vec8::zeros();
         let mut b_jac = SMatrix::<f64, 2, N_X>::zeros();
         let mut b_acc = nalgebra::Vector2::zeros();
         for (k, li) in self.links.iter().enumerate() {
-            let g = link_vectors(k, p.l0, p.l[0], x, xd);
+            let g = link_vectors(k, p.l0, p.l[0], x, x_dot);
             for a in 0..N_SHAPES {
                 let mut jac = SMatrix::<f64, 2, N_X>::zeros();
                 let mut acc = nalgebra::Vector2::zeros();
@@ -192,15 +192,15 @@ impl Robot {
         if !(u.tau0.is_finite() && u.tau_m.iter().chain(&u.d).all(|v| v.is_finite())) {
             return Err(DynamicsError::NonFinite { what: "an input" });
         }
-        let (x, xd) = split(y);
-        let (d, h) = mass_and_bias(self, &x, &xd);
-        let xdd = mass_solve::solve(&d, &(self.forces(y, u) - h))
+        let (x, x_dot) = split(y);
+        let (d, h) = mass_and_bias(self, &x, &x_dot);
+        let x_ddot = mass_solve::solve(&d, &(self.forces(y, u) - h))
             .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
         let (sigma, _) = joint_deflection(y);
         let mut dy = State::zeros();
         dy.fixed_rows_mut::<N_DOF>(0)
             .copy_from(&y.fixed_rows::<N_DOF>(N_DOF));
-        dy.fixed_rows_mut::<N_X>(N_DOF).copy_from(&xdd);
+        dy.fixed_rows_mut::<N_X>(N_DOF).copy_from(&x_ddot);
         for k in 0..2 {
             let p = &self.params;
             dy[N_DOF + QM + k] = (u.tau_m[k] + u.d[1 + k] - p.km[k] * sigma[k]) / p.jm[k];
@@ -211,9 +211,9 @@ impl Robot {
     /// Total mechanical energy T + V (Eq. (6)–(7)), in J.
     pub fn energy(&self, y: &State) -> f64 {
         let p = &self.params;
-        let (x, xd) = split(y);
+        let (x, x_dot) = split(y);
         let (sigma, _) = joint_deflection(y);
-        let kinetic = 0.5 * xd.dot(&(self.mass_matrix(&x) * xd))
+        let kinetic = 0.5 * x_dot.dot(&(self.mass_matrix(&x) * x_dot))
             + (0..2)
                 .map(|k| 0.5 * p.jm[k] * y[N_DOF + QM + k].powi(2))
                 .sum::<f64>();

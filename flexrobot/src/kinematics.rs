@@ -57,13 +57,13 @@ struct Angle {
 
 impl Angle {
     /// θ_k = q0 + … + q_k (k = 0, 1, 2).
-    fn link(k: usize, x: &SVector<f64, N_X>, xd: &SVector<f64, N_X>) -> Self {
+    fn link(k: usize, x: &SVector<f64, N_X>, x_dot: &SVector<f64, N_X>) -> Self {
         let idx = &[Q0, Q1, Q2][..=k];
         let mut grad = SVector::zeros();
         idx.iter().for_each(|&i| grad[i] = 1.0);
         Self {
             theta: idx.iter().map(|&i| x[i]).sum(),
-            rate: idx.iter().map(|&i| xd[i]).sum(),
+            rate: idx.iter().map(|&i| x_dot[i]).sum(),
             grad,
         }
     }
@@ -83,7 +83,7 @@ fn term(
     c0: f64,
     i: Option<usize>,
     x: &SVector<f64, N_X>,
-    xd: &SVector<f64, N_X>,
+    x_dot: &SVector<f64, N_X>,
     a: &Angle,
     dir: Dir,
 ) -> Kin {
@@ -95,7 +95,7 @@ fn term(
         Dir::N => (n, -e),
     };
     let (c, cd) = match i {
-        Some(i) => (c0 + x[i], xd[i]),
+        Some(i) => (c0 + x[i], x_dot[i]),
         None => (c0, 0.0),
     };
     let mut jac = (du * c) * a.grad.transpose();
@@ -115,22 +115,22 @@ pub fn link_vectors(
     l0: f64,
     l1: f64,
     x: &SVector<f64, N_X>,
-    xd: &SVector<f64, N_X>,
+    x_dot: &SVector<f64, N_X>,
 ) -> [Kin; N_SHAPES] {
-    let th0 = Angle::link(0, x, xd);
-    let th = Angle::link(k + 1, x, xd);
-    let base = term(l0, Some(QB), x, xd, &th0, Dir::E);
+    let th0 = Angle::link(0, x, x_dot);
+    let th = Angle::link(k + 1, x, x_dot);
+    let base = term(l0, Some(QB), x, x_dot, &th0, Dir::E);
     let hinge = if k == 0 {
         base
     } else {
-        base + term(l1, None, x, xd, &Angle::link(1, x, xd), Dir::E)
+        base + term(l1, None, x, x_dot, &Angle::link(1, x, x_dot), Dir::E)
     };
     let d = DELTA + 2 * k;
     [
         hinge,
-        term(1.0, None, x, xd, &th, Dir::E),
-        term(0.0, Some(d), x, xd, &th, Dir::N),
-        term(0.0, Some(d + 1), x, xd, &th, Dir::N),
+        term(1.0, None, x, x_dot, &th, Dir::E),
+        term(0.0, Some(d), x, x_dot, &th, Dir::N),
+        term(0.0, Some(d + 1), x, x_dot, &th, Dir::N),
     ]
 }
 

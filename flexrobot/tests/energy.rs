@@ -135,8 +135,8 @@ fn base_attitude_momentum_follows_the_base_torque() {
         d: [0.25, 0.0, 0.0],
     };
     let p0 = |y: &State| {
-        let (x, xd) = split(y);
-        (robot.mass_matrix(&x) * xd)[Q0]
+        let (x, x_dot) = split(y);
+        (robot.mass_matrix(&x) * x_dot)[Q0]
     };
     let mut y = deflected_start();
     let start = p0(&y);

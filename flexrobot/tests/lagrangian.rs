@@ -141,9 +141,12 @@ impl Reference {
         }
     }
 
-    /// Velocities for generalised velocity `xd`: (base, [(weight·ρ, point)]).
-    fn velocities(&self, x: &Vec8, xd: &Vec8) -> ([f64; 2], Vec<(f64, [f64; 2])>) {
-        let q: [Dual; 8] = std::array::from_fn(|i| Dual { v: x[i], d: xd[i] });
+    /// Velocities for generalised velocity `x_dot`: (base, [(weight·ρ, point)]).
+    fn velocities(&self, x: &Vec8, x_dot: &Vec8) -> ([f64; 2], Vec<(f64, [f64; 2])>) {
+        let q: [Dual; 8] = std::array::from_fn(|i| Dual {
+            v: x[i],
+            d: x_dot[i],
+        });
         let m = self.p.total_mass();
         let mut rel = Vec::new();
         let mut u = [Dual::c(0.0); 2];
@@ -183,16 +186,16 @@ impl Reference {
     }
 
     /// h = Ḋẋ − ∂T/∂x (Euler–Lagrange with ẍ = 0), central differences of D.
-    fn bias(&self, x: &Vec8, xd: &Vec8) -> Vec8 {
+    fn bias(&self, x: &Vec8, x_dot: &Vec8) -> Vec8 {
         let eps = 1e-5;
-        let dd =
-            (self.mass_matrix(&(x + xd * eps)) - self.mass_matrix(&(x - xd * eps))) / (2.0 * eps);
+        let dd = (self.mass_matrix(&(x + x_dot * eps)) - self.mass_matrix(&(x - x_dot * eps)))
+            / (2.0 * eps);
         let dt_dx = Vec8::from_fn(|k, _| {
             let e = Vec8::from_fn(|j, _| if j == k { eps } else { 0.0 });
             let dk = (self.mass_matrix(&(x + e)) - self.mass_matrix(&(x - e))) / (2.0 * eps);
-            0.5 * xd.dot(&(dk * xd))
+            0.5 * x_dot.dot(&(dk * x_dot))
         });
-        dd * xd - dt_dx
+        dd * x_dot - dt_dx
     }
 }
 
@@ -209,8 +212,8 @@ impl Rng {
     fn state(&mut self) -> (Vec8, Vec8) {
         let scale = [0.1, 3.2, 3.2, 3.2, 0.1, 0.05, 0.1, 0.05];
         let x = Vec8::from_fn(|i, _| scale[i] * self.next());
-        let xd = Vec8::from_fn(|_, _| 2.0 * self.next());
-        (x, xd)
+        let x_dot = Vec8::from_fn(|_, _| 2.0 * self.next());
+        (x, x_dot)
     }
 }
 
@@ -249,10 +252,10 @@ fn mass_matrix_and_bias_match_independent_lagrangian() {
     let mut rng = Rng(42);
     let (mut worst_d, mut worst_h) = (0.0f64, 0.0f64);
     for _ in 0..100 {
-        let (x, xd) = rng.state();
-        let (d, h) = robot.mass_and_bias(&x, &xd);
+        let (x, x_dot) = rng.state();
+        let (d, h) = robot.mass_and_bias(&x, &x_dot);
         worst_d = worst_d.max(rel_err(&d, &reference.mass_matrix(&x)));
-        worst_h = worst_h.max(rel_err(&h, &reference.bias(&x, &xd)));
+        worst_h = worst_h.max(rel_err(&h, &reference.bias(&x, &x_dot)));
     }
     println!("worst relative difference: D {worst_d:.2e}, h {worst_h:.2e}");
     assert!(
@@ -282,9 +285,9 @@ fn generated_mass_matrix_and_bias_match_the_generalised_particle_sums() {
     for p in [Params::default(), other] {
         let robot = Robot::new(p).unwrap();
         for _ in 0..1000 {
-            let (x, xd) = rng.state();
-            let (d, h) = robot.mass_and_bias(&x, &xd);
-            let (d_ref, h_ref) = robot.mass_and_bias_by_particles(&x, &xd);
+            let (x, x_dot) = rng.state();
+            let (d, h) = robot.mass_and_bias(&x, &x_dot);
+            let (d_ref, h_ref) = robot.mass_and_bias_by_particles(&x, &x_dot);
             worst_d = worst_d.max(rel_err(&d, &d_ref));
             worst_h = worst_h.max(rel_err(&h, &h_ref));
         }

@@ -67,7 +67,7 @@ fn diagnostics(t: &mut TableBuilder<IfsmController>) {
             .into_iter()
             .zip(REF[0])
             .map(|(d, r)| d.depends(Depends::On(vec![r]))),
-        Access::Computed(|c, i| Ok(c.command()?.qd[i])),
+        Access::Computed(|c, i| Ok(c.command()?.q_desired[i])),
     );
     t.reals(
         out(["e0", "e1", "e2"], "rad", "tracking error e = q - q_d"),
