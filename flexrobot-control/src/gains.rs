@@ -37,7 +37,7 @@ pub struct ControllerGains {
     /// Actuator limits: |τ0|, |τ_m1|, |τ_m2| are clamped to these \[N·m\] (0: no limit).
     pub tau_max: [f64; 3],
     /// Re-anchoring threshold \[rad\]: where some |e_r,i| = |q_i − q_h,i| exceeds it, the
-    /// hybrid trajectory restarts on the measured state ([`Controller::anchored_hybrid`]);
+    /// hybrid trajectory restarts on the measured state ([`Controller::anchored_hybrid`](crate::controller::Controller::anchored_hybrid));
     /// 0: never after the start (the paper's generator).
     pub reanchor: f64,
 }

@@ -1,5 +1,7 @@
-//! A closed set of named choices (the controller's law, an FMU's integrator, …), each with
-//! a name, a description and an `i32` value: [`choice!`](crate::choice!).
+//! A closed set of named choices, each with a name, a description and an `i32` value: the
+//! items of an FMI Enumeration (the controller's `Mode`, the plant's `Integrator`, …), as
+//! [`TableBuilder::enumeration`](crate::table::TableBuilder::enumeration) takes them and
+//! [`stored_enum!`](crate::stored_enum!) stores them: [`choice!`](crate::choice!).
 
 /// Declares an enum of named choices with the values 1, 2, …:
 ///
