@@ -21,18 +21,13 @@
 //! the Lagrangian ([`crate::generated::lagrangian`]), about five times cheaper, and is what
 //! the model uses.
 
-use crate::finite::first_non_finite;
 use crate::generated::lagrangian::{self, N_COEFFICIENTS};
 use crate::generated::mass_solve;
 use crate::kinematics::{LinkIntegrals, N_SHAPES, link_vectors};
 use crate::params::{ParamError, Params};
-use crate::state::{DELTA, N_DOF, N_X, Q0, Q1, QB, QM, State, joint_deflection};
-use nalgebra::{SMatrix, SVector};
-
-/// 8-vector over the coordinates of D.
-pub type Vec8 = SVector<f64, N_X>;
-/// 8×8 matrix over the coordinates of D.
-pub type Mat8 = SMatrix<f64, N_X, N_X>;
+use crate::state::{DELTA, Mat8, N_DOF, N_X, Q0, Q1, QB, QM, State, Vec8, joint_deflection, split};
+use nalgebra::SMatrix;
+use numerics::finite::first_non_finite;
 
 /// The external inputs, held constant over a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -104,20 +99,20 @@ impl Robot {
     /// Mass matrix D(x) and Coriolis/centrifugal vector h(x, ẋ) of Eq. (9), by the
     /// generated code.
     #[inline]
-    pub fn mass_and_bias(&self, x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {
-        lagrangian::mass_and_bias(&self.coefficients, x, xd)
+    pub fn mass_and_bias(&self, x: &Vec8, x_dot: &Vec8) -> (Mat8, Vec8) {
+        lagrangian::mass_and_bias(&self.coefficients, x, x_dot)
     }
 
     /// The same D and h by the generalised-particle sums of the module docs, term by term:
     /// the reference the generated code is tested against.
-    pub fn mass_and_bias_by_particles(&self, x: &Vec8, xd: &Vec8) -> (Mat8, Vec8) {
+    pub fn mass_and_bias_by_particles(&self, x: &Vec8, x_dot: &Vec8) -> (Mat8, Vec8) {
         let p = &self.params;
         let mut d = Mat8::zeros();
         let mut h = Vec8::zeros();
         let mut b_jac = SMatrix::<f64, 2, N_X>::zeros();
         let mut b_acc = nalgebra::Vector2::zeros();
         for (k, li) in self.links.iter().enumerate() {
-            let g = link_vectors(k, p.l0, p.l[0], x, xd);
+            let g = link_vectors(k, p.l0, p.l[0], x, x_dot);
             for a in 0..N_SHAPES {
                 let mut jac = SMatrix::<f64, 2, N_X>::zeros();
                 let mut acc = nalgebra::Vector2::zeros();
@@ -168,8 +163,8 @@ impl Robot {
     }
 
     /// [`Self::derivative`] after [`Self::check_domain`], at time t: the right-hand side
-    /// that the plant FMU and [`crate::scenario`] integrate, its error the message a failed
-    /// step reports ("at t = … s: …", naming the variable).
+    /// that the plant FMU and `spacerobot_study::scenario` integrate, its error the message a
+    /// failed step reports ("at t = … s: …", naming the variable).
     #[inline]
     pub fn checked_derivative(&self, t: f64, y: &State, u: &Inputs) -> Result<State, String> {
         self.check_domain(y)
@@ -197,15 +192,15 @@ impl Robot {
         if !(u.tau0.is_finite() && u.tau_m.iter().chain(&u.d).all(|v| v.is_finite())) {
             return Err(DynamicsError::NonFinite { what: "an input" });
         }
-        let (x, xd) = split(y);
-        let (d, h) = mass_and_bias(self, &x, &xd);
-        let xdd = mass_solve::solve(&d, &(self.forces(y, u) - h))
+        let (x, x_dot) = split(y);
+        let (d, h) = mass_and_bias(self, &x, &x_dot);
+        let x_ddot = mass_solve::solve(&d, &(self.forces(y, u) - h))
             .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
         let (sigma, _) = joint_deflection(y);
         let mut dy = State::zeros();
         dy.fixed_rows_mut::<N_DOF>(0)
             .copy_from(&y.fixed_rows::<N_DOF>(N_DOF));
-        dy.fixed_rows_mut::<N_X>(N_DOF).copy_from(&xdd);
+        dy.fixed_rows_mut::<N_X>(N_DOF).copy_from(&x_ddot);
         for k in 0..2 {
             let p = &self.params;
             dy[N_DOF + QM + k] = (u.tau_m[k] + u.d[1 + k] - p.km[k] * sigma[k]) / p.jm[k];
@@ -216,9 +211,9 @@ impl Robot {
     /// Total mechanical energy T + V (Eq. (6)–(7)), in J.
     pub fn energy(&self, y: &State) -> f64 {
         let p = &self.params;
-        let (x, xd) = split(y);
+        let (x, x_dot) = split(y);
         let (sigma, _) = joint_deflection(y);
-        let kinetic = 0.5 * xd.dot(&(self.mass_matrix(&x) * xd))
+        let kinetic = 0.5 * x_dot.dot(&(self.mass_matrix(&x) * x_dot))
             + (0..2)
                 .map(|k| 0.5 * p.jm[k] * y[N_DOF + QM + k].powi(2))
                 .sum::<f64>();
@@ -239,14 +234,6 @@ impl Robot {
                 .map(|k| (u.tau_m[k] + u.d[1 + k]) * y[N_DOF + QM + k])
                 .sum::<f64>()
     }
-}
-
-/// x and ẋ of a state.
-pub fn split(y: &State) -> (Vec8, Vec8) {
-    (
-        y.fixed_rows::<N_X>(0).into_owned(),
-        y.fixed_rows::<N_X>(N_DOF).into_owned(),
-    )
 }
 
 /// A state outside the domain where the model is physically meaningful.

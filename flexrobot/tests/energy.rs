@@ -1,11 +1,11 @@
 //! Energy conservation, power balance and the base-attitude momentum, integrated with
 //! the default Dormand–Prince 5(4) at tight tolerances (issue: physics tests).
 
-use flexrobot::dynamics::split;
-use flexrobot::integrate::{Integrator, Method, Tolerances};
+use flexrobot::state::split;
 use flexrobot::state::{N_DOF, N_STATES, Q0, initial_state};
 use flexrobot::{Inputs, Params, Robot, State};
 use nalgebra::SVector;
+use numerics::integrate::{Integrator, Method, Tolerances};
 
 /// The paper's configuration with every kind of elasticity deflected and some motion.
 fn deflected_start() -> State {
@@ -135,8 +135,8 @@ fn base_attitude_momentum_follows_the_base_torque() {
         d: [0.25, 0.0, 0.0],
     };
     let p0 = |y: &State| {
-        let (x, xd) = split(y);
-        (robot.mass_matrix(&x) * xd)[Q0]
+        let (x, x_dot) = split(y);
+        (robot.mass_matrix(&x) * x_dot)[Q0]
     };
     let mut y = deflected_start();
     let start = p0(&y);
