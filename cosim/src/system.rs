@@ -102,7 +102,8 @@ pub struct RunResult {
     pub outcome: Outcome,
     /// The communication steps completed.
     pub steps: usize,
-    /// Per member, the time spent inside its FMI calls.
+    /// Per member, the time spent inside its FMI calls, but the exchange's get and set
+    /// calls (not timed: a clock read costs as much as one of them).
     pub fmu_time: Vec<Duration>,
     /// Every log line of the run, in order.
     pub log: Vec<LogLine>,
@@ -624,15 +625,24 @@ impl System {
         m: usize,
         f: impl FnOnce(&mut Slave) -> Result<T, CallError>,
     ) -> Result<Option<T>, Stop> {
+        let t0 = Instant::now();
+        let r = self.quick(m, f);
+        self.members[m].elapsed += t0.elapsed();
+        r
+    }
+
+    /// Member `m`'s FMI call, not timed (the exchange's get and set calls).
+    fn quick<T>(
+        &mut self,
+        m: usize,
+        f: impl FnOnce(&mut Slave) -> Result<T, CallError>,
+    ) -> Result<Option<T>, Stop> {
         let member = &mut self.members[m];
         let slave = member.slave.as_mut().ok_or(Stop::Instantiate {
             member: m,
             message: format!("{} is not instantiated", member.name),
         })?;
-        let t0 = Instant::now();
-        let r = f(slave);
-        member.elapsed += t0.elapsed();
-        match r {
+        match f(slave) {
             Ok(x) => Ok(Some(x)),
             Err(CallError::Status { status, .. }) if status == WARNING => Ok(None),
             Err(error) => Err(Stop::Call { member: m, error }),
@@ -710,7 +720,7 @@ impl System {
                 break;
             }
             let (vrs, values) = (&f.vrs, &f.values);
-            if let Err(s) = self.call(m, |s| s.set_real(vrs, values)) {
+            if let Err(s) = self.quick(m, |s| s.set_real(vrs, values)) {
                 result = Err(s);
                 break;
             }
@@ -723,12 +733,8 @@ impl System {
         let plan = &mut self.active.as_mut().expect("a run is active").plan;
         let (vrs, values) = (&plan.read_vrs[m], &mut plan.read_values[m]);
         if !vrs.is_empty() {
-            let member = &mut self.members[m];
-            let slave = member.slave.as_mut().expect("instantiated");
-            let t0 = Instant::now();
-            let r = slave.get_real(vrs, values);
-            member.elapsed += t0.elapsed();
-            match r {
+            let slave = self.members[m].slave.as_mut().expect("instantiated");
+            match slave.get_real(vrs, values) {
                 Err(CallError::Status { status, .. }) if status == WARNING => {}
                 Err(error) => return Err(Stop::Call { member: m, error }),
                 Ok(()) => {}
@@ -762,7 +768,7 @@ impl System {
                 *v = read[p];
             }
             let (vrs, values) = (&l.vrs, &l.values);
-            if let Err(s) = self.call(l.to, |s| s.set_real(vrs, values)) {
+            if let Err(s) = self.quick(l.to, |s| s.set_real(vrs, values)) {
                 result = Err(s);
                 break;
             }

@@ -1,10 +1,11 @@
 //! `closed-loop <plant library> <controller library> [stop] [step] [every]`: the paper's
 //! closed loop (every parameter at its default: IFSM, 0–`stop` s, default 10, at
-//! communication step `step`, default 1e-3 s) driven through the C ABI of the two
-//! libraries by [`fmi2_export::importer::ClosedLoop`]. Prints CSV to stdout: `time`, then
-//! every Real output of the plant and of the controller, at t = 0 and after every
-//! `every`-th step (default 10), each number in Rust's shortest round-trip form, so two
-//! runs compare bit for bit.
+//! communication step `step`, default 1e-3 s) of the two built libraries, run by the
+//! co-simulation engine (`cosim`, Gauss–Seidel from the plant) with the model descriptions
+//! of their variable tables. Prints CSV to stdout: `time`, then every Real output of the
+//! plant and of the controller, recorded after the exchange at t = 0 and at every
+//! `every`-th step (default 10) and the last, each number in Rust's shortest round-trip
+//! form, so two runs compare bit for bit.
 //!
 //! It is the master of the cross tests (`tests/test_portable.py`): its
 //! `x86_64-pc-windows-gnu` build runs the win64 DLLs under wine, its glibc 2.17 build
@@ -14,7 +15,7 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use fmi2_export::importer::{ClosedLoop, Library, Slave};
+use cosim::{Experiment, Fmu, RunSpec, System};
 use model_description::{Causality, Kind, ModelInfo};
 
 fn main() -> ExitCode {
@@ -49,22 +50,20 @@ fn main() -> ExitCode {
     }
 }
 
-/// The Real outputs of an FMU: (name, value reference).
-fn outputs(info: &ModelInfo) -> Vec<(&'static str, u32)> {
+/// One member from a built library and its FMU crate's variable table (the XML it ships).
+fn member(name: &str, library: &Path, info: &ModelInfo) -> Result<(String, Fmu), String> {
+    let xml = model_description::model_description_xml(info).map_err(|e| e.to_string())?;
+    let fmu = Fmu::from_library(library, &xml).map_err(|e| e.to_string())?;
+    Ok((name.to_owned(), fmu))
+}
+
+/// `member.name` of every Real output of an FMU.
+fn outputs(member: &str, info: &ModelInfo) -> Vec<String> {
     info.variables
         .iter()
         .filter(|v| v.causality == Causality::Output && matches!(v.kind, Kind::Real { .. }))
-        .map(|v| (v.name, v.vr))
+        .map(|v| format!("{member}.{}", v.name))
         .collect()
-}
-
-/// An initialised Co-Simulation instance of the FMU described by `info`.
-fn instance(lib: &Library, name: &str, info: &ModelInfo) -> Result<Slave, String> {
-    let mut slave = lib.instantiate(name, &model_description::guid(info))?;
-    slave
-        .initialize(None, &[])
-        .map_err(|e| format!("{name}: {e}"))?;
-    Ok(slave)
 }
 
 fn run(plant: &Path, controller: &Path, stop: f64, h: f64, every: usize) -> Result<(), String> {
@@ -72,33 +71,43 @@ fn run(plant: &Path, controller: &Path, stop: f64, h: f64, every: usize) -> Resu
         fmu_plant::variables::info(),
         fmu_controller::variables::info(),
     );
-    let (pl, cl) = (Library::load(plant)?, Library::load(controller)?);
-    let mut lp = ClosedLoop::new(
-        (instance(&pl, "plant", pi)?, pi),
-        (instance(&cl, "controller", ci)?, ci),
-    );
-    let (po, co) = (outputs(pi), outputs(ci));
-    let names: Vec<&str> = po.iter().chain(&co).map(|(n, _)| *n).collect();
+    let mut system = System::new(vec![
+        member("plant", plant, pi)?,
+        member("controller", controller, ci)?,
+    ])
+    .map_err(|e| e.to_string())?;
+    let record: Vec<String> = outputs("plant", pi)
+        .into_iter()
+        .chain(outputs("controller", ci))
+        .collect();
+    let r = system
+        .run(RunSpec {
+            experiment: Experiment {
+                start_time: 0.0,
+                stop_time: Some(stop),
+                tolerance: None,
+            },
+            step: h,
+            start_values: Vec::new(),
+            signals: Vec::new(),
+            record: record.clone(),
+            bounds: Vec::new(),
+            decimate: every,
+            logging_on: false,
+            keep: false,
+        })
+        .map_err(|e| e.to_string())?;
+    if !r.outcome.is_ok() {
+        return Err(r.outcome.to_string());
+    }
+    let names: Vec<&str> = record
+        .iter()
+        .map(|n| n.split_once('.').map_or(n.as_str(), |(_, v)| v))
+        .collect();
     println!("time,{}", names.join(","));
-    let (pvr, cvr): (Vec<u32>, Vec<u32>) = (
-        po.iter().map(|o| o.1).collect(),
-        co.iter().map(|o| o.1).collect(),
-    );
-    let (mut y, mut u) = (vec![0.0; pvr.len()], vec![0.0; cvr.len()]);
-    let steps = (stop / h).round() as usize;
-    for k in 0..=steps {
-        if k % every == 0 || k == steps {
-            lp.plant.get_real(&pvr, &mut y).map_err(|e| e.to_string())?;
-            lp.controller
-                .get_real(&cvr, &mut u)
-                .map_err(|e| e.to_string())?;
-            let row: Vec<String> = y.iter().chain(&u).map(f64::to_string).collect();
-            println!("{},{}", k as f64 * h, row.join(","));
-        }
-        if k < steps {
-            lp.step(k as f64 * h, h)
-                .map_err(|e| format!("step at t = {}: {e}", k as f64 * h))?;
-        }
+    for (i, t) in r.time.iter().enumerate() {
+        let row: Vec<String> = r.columns.iter().map(|c| c[i].to_string()).collect();
+        println!("{t},{}", row.join(","));
     }
     Ok(())
 }
