@@ -19,9 +19,8 @@ from fmpy.validation import validate_fmu
 from spacerobot.cosim import Master
 from spacerobot.plant import STATES
 from spacerobot.reproduce import PAPER_LAW
+from spacerobot.scoring import ISM_LATE, LATE, THRESHOLD, late_errors
 
-THRESHOLD = 0.0199  # rad, the paper's tracking level
-LATE = 5.6  # s, the paper's IFSM system convergence time
 RECORD = ["q0", "q1", "q2", "q_b", "sigma1", "qd0", "qd1", "qd2", "e0", "e1", "e2", "tau0", "tau_m1", "tau_m2"]
 REF_INPUTS = [f"ref_q{i}{s}" for s in ("", "_dot", "_ddot") for i in range(3)]
 
@@ -30,11 +29,6 @@ REF_INPUTS = [f"ref_q{i}{s}" for s in ("", "_dot", "_ddot") for i in range(3)]
 def master(plant_fmu, controller_fmu):
     with Master(plant_fmu, controller_fmu, quiet=True) as m:
         yield m
-
-
-def late_error(r, after=LATE):
-    late = r.time >= after
-    return [float(np.max(np.abs(r[f"e{i}"][late]))) for i in range(3)]
 
 
 def run(master, **controller):
@@ -236,7 +230,7 @@ def test_ifsm_at_its_defaults_meets_the_papers_bounds(master):
     r = run(master, mode=1)
     assert r.outcome.ok, r.outcome
     assert r.time[-1] == pytest.approx(10.0) and len(r.time) == 10001
-    assert max(late_error(r)) < 0.9 * THRESHOLD, late_error(r)
+    assert max(late_errors(r)) < 0.9 * THRESHOLD, late_errors(r)
     qb = float(np.max(np.abs(r["q_b"])))
     assert 0.010 < qb <= 0.015, qb  # > 10 mm: the base really vibrates, the check is not vacuous
     # The diagnostics are what they say: q_d is the paper's trajectory, e = q - q_d.
@@ -257,7 +251,7 @@ def test_the_papers_law_stays_available(master):
     20 % stiffer, where the defaults track (test below)."""
     r = run(master, mode=1, **PAPER_LAW)
     assert r.outcome.ok, r.outcome
-    assert max(late_error(r)) < THRESHOLD, late_error(r)
+    assert max(late_errors(r)) < THRESHOLD, late_errors(r)
     assert float(np.max(np.abs(r["q_b"]))) == pytest.approx(0.0158, abs=5e-5)
     assert not run(master, mode=1, **PAPER_LAW, nominal_EI2=120.0).outcome.ok
 
@@ -378,7 +372,7 @@ def test_trajectory_from_inputs_tracks_the_fed_reference(master):
     assert r.unwired["controller"] == []
     for i in range(3):
         assert np.array_equal(r[f"qd{i}"], r[f"ref_q{i}"])  # q_d is the fed reference, each from its input
-    assert max(late_error(r)) < THRESHOLD, late_error(r)
+    assert max(late_errors(r)) < THRESHOLD, late_errors(r)
     paper = run(master, mode=1)
     gap = max(float(np.max(np.abs(r[f"q{i}"] - paper[f"q{i}"]))) for i in range(3))
     assert 0 < gap < 2e-4, gap
@@ -394,7 +388,7 @@ def test_ism_at_its_defaults_tracks_after_6_s(master):
     (the measured errors and settling times: docs/RESULTS.md, claims table, rows 4-6 and 11)."""
     r = run(master, mode=3)
     assert r.outcome.ok, r.outcome
-    assert max(late_error(r, after=6.0)) < THRESHOLD, late_error(r, after=6.0)
+    assert max(late_errors(r, ISM_LATE)) < THRESHOLD, late_errors(r, ISM_LATE)
 
 
 @pytest.mark.parametrize("mode", [2, 4], ids=["IFSM_NV", "ISM_NV"])
@@ -424,7 +418,7 @@ UNCERTAIN = {
 def test_ifsm_tracks_with_model_uncertainty(master, nominal):
     r = run(master, mode=1, **nominal)
     assert r.outcome.ok, r.outcome
-    assert max(late_error(r)) < THRESHOLD, late_error(r)
+    assert max(late_errors(r)) < THRESHOLD, late_errors(r)
 
 
 @pytest.mark.parametrize(
@@ -435,7 +429,7 @@ def test_ifsm_tracks_with_a_stiffer_nominal_link_2(master, nominal):
     the modal stiffness); tracks with the robust elastic compensation of the defaults."""
     r = run(master, mode=1, **nominal)
     assert r.outcome.ok, r.outcome
-    assert max(late_error(r)) < THRESHOLD, late_error(r)
+    assert max(late_errors(r)) < THRESHOLD, late_errors(r)
 
 
 def closed_loop_snapshot(plant_fmu, controller_fmu, serialise):

@@ -36,10 +36,9 @@ from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 from pythonfmu.builder import FmuBuilder
 from spacerobot.cosim import Master
+from spacerobot.scoring import THRESHOLD, convergence_time, late_errors
 
 THIRD_PARTY = Path(__file__).with_name("third_party")
-THRESHOLD = 0.0199  # rad, the paper's tracking level
-LATE = 5.6  # s, the paper's IFSM system convergence time
 STIFF = ("k_b", "EI1", "EI2")  # the plant parameters that the rigid limit sends to infinity
 
 
@@ -163,8 +162,7 @@ def test_our_controller_drives_the_independent_rigid_plant(plant_fmu, controller
     gap = max(np.max(np.abs(rigid[n] - ours[n])) for n in ("q0", "q1", "q2"))
     assert gap < 2e-4, gap
     # Tracking at the paper's level after 5.6 s (the measured errors: docs/INTEROP.md).
-    late = rigid.time >= LATE
-    e = [np.max(np.abs(rigid[f"e{i}"][late])) for i in range(3)]
-    above = rigid.time[np.abs(rigid["e2"]) >= THRESHOLD]  # e2(0) = -0.1 rad: never empty
-    print(f"rigid plant vs ours at s = 1000: {gap:.2e} rad; late error {e} rad; |e2| < 0.0199 from {above[-1]:.2f} s")
+    e = late_errors(rigid)
+    settles = convergence_time(rigid.time, rigid["e2"])
+    print(f"rigid plant vs ours at s = 1000: {gap:.2e} rad; late error {e} rad; |e2| < 0.0199 from {settles} s")
     assert max(e) < THRESHOLD, e

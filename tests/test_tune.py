@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 from PIL import Image
 from spacerobot import sweep, tune
-from spacerobot.reproduce import THRESHOLD
+from spacerobot.scoring import THRESHOLD
 
 CANDIDATES, DRAWS = 20, 5
 
@@ -73,7 +73,8 @@ def test_the_defaults_are_candidate_0_and_meet_the_papers_bounds(study, plant_fm
     _, rows, _ = study
     base = rows[0]
     assert {p.name: float(base[p.name]) for p in tune.SPACE} == tune.defaults(controller_fmu)
-    assert base["feasible"] == "True" and float(base["tracking"]) < THRESHOLD and float(base["max_q_b"]) <= 0.015
+    assert base["feasible"] == "True" and float(base["tracking"]) < THRESHOLD
+    assert float(base["max_q_b"]) <= tune.Q_B_BOUND
     # The same runs done directly give the same scores.
     paper = sweep.run_case(plant_fmu, controller_fmu, tune.paper_case(controller_fmu), reuse=False)
     draws = [sweep.run_case(plant_fmu, controller_fmu, c, reuse=False) for c in tune.draws(DRAWS, 0, controller_fmu)]
@@ -87,7 +88,7 @@ def test_the_chosen_candidate_meets_the_bounds_and_is_no_less_robust(study):
     feasible = [r for r in rows if r["feasible"] == "True"]
     best = max(feasible, key=lambda r: (float(r["robustness"]), -float(r["tracking"])))
     assert float(best["robustness"]) >= float(rows[0]["robustness"])
-    assert np.all([float(r["tracking"]) < THRESHOLD and float(r["max_q_b"]) <= 0.015 for r in feasible])
+    assert np.all([float(r["tracking"]) < THRESHOLD and float(r["max_q_b"]) <= tune.Q_B_BOUND for r in feasible])
 
 
 def test_a_study_is_a_function_of_its_seed(tmp_path, plant_fmu, controller_fmu):

@@ -25,9 +25,24 @@ import numpy as np  # noqa: E402
 
 from spacerobot import CONTROLLER_FMU, PLANT_FMU  # noqa: E402
 from spacerobot.cosim import Master  # noqa: E402
+from spacerobot.scoring import (  # noqa: E402
+    ISM_LATE,
+    JOINT_DEFLECTIONS,
+    LATE,
+    LINK_MODES,
+    STEADY,
+    THRESHOLD,
+    TORQUES,
+    convergence_times,
+    error_norm,
+    late_errors,
+    oscillation,
+    peak,
+    peak_of,
+    system_convergence_time,
+    tracks,
+)
 
-THRESHOLD = 0.0199  # rad: the paper's "error is 0.0199 rad at ..." level
-LATE = 5.6  # s: the paper's IFSM system convergence time
 STOP, STEP = 10.0, 1e-3
 MODES = {"IFSM": 1, "IFSM-NV": 2, "ISM": 3, "ISM-NV": 4}
 #: The paper's law as first reproduced: its printed fixed-time gains (Sec. 5), the full
@@ -47,7 +62,6 @@ PAPER_LAW = {
 }
 D_AMPLITUDE = 5.0  # N.m
 BOUNDARY_LAYERS = (0.0, 0.05)  # rad/s: ISM's boundary layer besides the default 0.02 (0: the paper's pure sgn)
-STEADY = 2.0  # s: "after the initial transient" (the 0.5 rad initial error is gone, joint errors < 0.02 rad)
 
 
 def d_constant(t):
@@ -134,29 +148,9 @@ def t_fixed(master, **gains):
 # ---------------------------------------------------------------------------- metrics
 
 
-def convergence_time(t, e, threshold=THRESHOLD):
-    """First time after which |e| stays below threshold (None if it never settles)."""
-    above = np.nonzero(np.abs(e) >= threshold)[0]
-    if len(above) == 0:
-        return float(t[0])
-    if above[-1] == len(t) - 1:
-        return None
-    return float(t[above[-1] + 1])
-
-
-def oscillation(t, x, t0=5.0, window=0.2):
-    """(amplitude, frequency [Hz]) of what is left of x on [t0, end] after a `window` moving average."""
-    k = t >= t0
-    y, tt = x[k], t[k]
-    n = 2 * int(round(window / (tt[1] - tt[0]) / 2)) + 1  # odd: the average is centred
-    mean = np.convolve(y, np.ones(n) / n, mode="valid")
-    y = y[n // 2 : n // 2 + len(mean)] - mean
-    spectrum = np.abs(np.fft.rfft(y))
-    f = np.fft.rfftfreq(len(y), tt[1] - tt[0])
-    return [float(np.max(np.abs(y))), float(f[1:][np.argmax(spectrum[1:])])]
-
-
 def metrics(r):
+    """The scores of one run (spacerobot.scoring's definitions) and the run's outcome;
+    None where a score needs the whole run and the run ended early."""
     t = r.time
     m = {
         "status": r.outcome.status,
@@ -168,28 +162,26 @@ def metrics(r):
         "message": r.outcome.message,
     }
     complete = r.outcome.ok
-    for i in range(3):
-        m[f"tconv{i}"] = convergence_time(t, r[f"e{i}"]) if complete else None
-        m[f"late_e{i}"] = float(np.max(np.abs(r[f"e{i}"][t >= LATE]))) if complete else None
-        m[f"late6_e{i}"] = float(np.max(np.abs(r[f"e{i}"][t >= 6.0]))) if complete else None
-    m["tconv_sys"] = (
-        max(m[f"tconv{i}"] for i in range(3)) if all(m[f"tconv{i}"] is not None for i in range(3)) else None
+    tconv, late, late6 = (
+        (convergence_times(r), late_errors(r), late_errors(r, ISM_LATE)) if complete else ([None] * 3,) * 3
     )
-    for n in ["q_b", "sigma1", "sigma2", "delta11", "delta12", "delta21", "delta22"]:
-        m[f"max_{n}"] = float(np.max(np.abs(r[n])))
-        m[f"steady_{n}"] = float(np.max(np.abs(r[n][t >= STEADY]))) if complete else None
+    for i in range(3):
+        m[f"tconv{i}"], m[f"late_e{i}"], m[f"late6_e{i}"] = tconv[i], late[i], late6[i]
+    m["tconv_sys"] = system_convergence_time(tconv)
+    for n in ["q_b", *JOINT_DEFLECTIONS, *LINK_MODES]:
+        m[f"max_{n}"] = peak(t, r[n])
+        m[f"steady_{n}"] = peak(t, r[n], STEADY) if complete else None
     for i in range(3):  # e = e_r + e_h: e_r = q - q_h (the sliding law), e_h = q_h - q_d (the hybrid trajectory)
-        m[f"max_er{i}"] = float(np.max(np.abs(r[f"q{i}"] - r[f"qh{i}"])))
-        m[f"late_er{i}"] = float(np.max(np.abs(r[f"q{i}"] - r[f"qh{i}"])[t >= LATE])) if complete else None
-        m[f"late_eh{i}"] = float(np.max(np.abs(r[f"qh{i}"] - r[f"qd{i}"])[t >= LATE])) if complete else None
-    m["max_tau"] = float(max(np.max(np.abs(r[n])) for n in ["tau0", "tau_m1", "tau_m2"]))
-    m["tau_initial"] = [float(r[n][0]) for n in ["tau0", "tau_m1", "tau_m2"]]
+        e_r, e_h = r[f"q{i}"] - r[f"qh{i}"], r[f"qh{i}"] - r[f"qd{i}"]
+        m[f"max_er{i}"] = peak(t, e_r)
+        m[f"late_er{i}"] = peak(t, e_r, LATE) if complete else None
+        m[f"late_eh{i}"] = peak(t, e_h, LATE) if complete else None
+    m["max_tau"] = peak_of(r, TORQUES)
+    m["tau_initial"] = [float(r[n][0]) for n in TORQUES]
     if complete:
         m["osc_tau_m1"] = oscillation(t, r["tau_m1"])
         m["p2p_tau_m1"] = [float(np.ptp(r["tau_m1"][(t >= k) & (t < k + 1)])) for k in range(int(STOP))]
-    norm = np.linalg.norm(np.vstack([r["e0"], r["e1"], r["e2"]]), axis=0)
-    if complete:
-        late = np.log10(norm[t >= LATE])
+        late = np.log10(error_norm(r)[t >= LATE])
         m["log_e_late"] = [float(late.min()), float(late.max())]
         m["log_e_late_mean"] = float(late.mean())
     return m
@@ -281,7 +273,7 @@ def sooner_row(M):
 def system_convergence_rows(M):
     """The system convergence time (the latest coordinate's) within the law's bound."""
     rows = []
-    for law, bound in (("IFSM", 5.6), ("ISM", 6.0)):
+    for law, bound in (("IFSM", LATE), ("ISM", ISM_LATE)):
         tm = M[law]["tconv_sys"]
         rows.append(
             (
@@ -299,10 +291,10 @@ def system_convergence_rows(M):
 def tracking_rows(M):
     """Every abs(e_i) below 0.0199 rad after the law's system convergence bound."""
     rows = []
-    for law, late in (("IFSM", LATE), ("ISM", 6.0)):
+    for law, late in (("IFSM", LATE), ("ISM", ISM_LATE)):
         # "tracks" after the law's own system convergence bound: 5.6 s (IFSM), "< 6 s" (ISM)
         le = [M[law][f"late_e{i}"] if late == LATE else M[law][f"late6_e{i}"] for i in range(3)]
-        ok = all(x is not None and x < THRESHOLD for x in le)
+        ok = tracks(le)
         remark = (
             "" if late == LATE else "over 5.6–10 s: " + " / ".join(fmt(M[law][f"late_e{i}"]) for i in range(3)) + " rad"
         )
@@ -432,15 +424,15 @@ def disturbance_rows(M):
     return rows
 
 
-def tracks(m):
+def tracked(m):
     """The run reached the stop time with every abs(e_i) < 0.0199 rad after 5.6 s."""
-    return m["status"] == "ok" and max(m[f"late_e{i}"] for i in range(3)) < THRESHOLD
+    return m["status"] == "ok" and tracks(m[f"late_e{i}"] for i in range(3))
 
 
 def uncertainty_row(M):
     """IFSM tracks under every case of model uncertainty."""
     law, paper = M["IFSM"], M["IFSM paper's law"]
-    tracking = [tracks(M["IFSM " + k]) for k in uncertainty_cases()]
+    tracking = [tracked(M["IFSM " + k]) for k in uncertainty_cases()]
     return (
         "IFSM is robust to model uncertainty (the uncertainty table below)",
         "yes (Sec. 5)",
@@ -448,7 +440,7 @@ def uncertainty_row(M):
         "every case tracks",
         "yes" if all(tracking) else "no",
         "with the paper's law (κ = 1) EI2 ×1.2 "
-        + ("tracks" if tracks(M["IFSM paper's law EI2x1.2"]) else "does not track")
+        + ("tracks" if tracked(M["IFSM paper's law EI2x1.2"]) else "does not track")
         + f"; the paper's law gives max abs(q_b) = {paper['max_q_b']:.4g} m against {law['max_q_b']:.4g} m at the "
         "defaults; 1000 drawn models: docs/RESULTS.md",
     )
@@ -593,7 +585,7 @@ def md_boundary_layer(M):
     return out
 
 
-def late_errors(m):
+def fmt_late_errors(m):
     """max abs e_i for t ≥ 5.6 s, i = 0, 1, 2 (— for a run that ended early)."""
     return " / ".join(fmt(m[f"late_e{i}"], "", 1, 3) for i in range(3)) if m["status"] == "ok" else "—"
 
@@ -610,7 +602,7 @@ def md_comm_step(M):
         for h in ("", " h=2ms", " h=5ms", " h=10ms"):
             m = M[law + h]
             out.append(
-                f"| {law}{h or ' h=1ms'} | {outcome(m)} | {late_errors(m)} | {m['max_tau']:.4g} "
+                f"| {law}{h or ' h=1ms'} | {outcome(m)} | {fmt_late_errors(m)} | {m['max_tau']:.4g} "
                 f"| {m['max_sigma1']:.3g} | {m['max_q_b']:.4g} |"
             )
     return out
@@ -628,7 +620,7 @@ def md_uncertainty(M):
     for label in ["exact"] + list(uncertainty_cases()) + paper_cases:
         m = M["IFSM" if label == "exact" else f"IFSM {label}"]
         out.append(
-            f"| {label} | {outcome(m)} | {late_errors(m)} | {fmt(m['tconv_sys'])} | {m['max_q_b']:.4g} "
+            f"| {label} | {outcome(m)} | {fmt_late_errors(m)} | {fmt(m['tconv_sys'])} | {m['max_q_b']:.4g} "
             f"| {m['max_sigma1']:.3g} |"
         )
     return out
@@ -712,7 +704,7 @@ def fig13(R, path):
             (f"{law} d=5sin(t)", dict(color="C2", lw=0.8, alpha=0.7), "d = 5 sin(t) N.m"),
         ):
             r = R[name]
-            n = np.linalg.norm(np.vstack([r["e0"], r["e1"], r["e2"]]), axis=0)
+            n = error_norm(r)
             ax.plot(r.time, np.log10(np.maximum(n, 1e-12)), label=label, **style)
         ax.axhline(np.log10(THRESHOLD), color="k", ls=":", lw=0.8)
         ax.set_xlim(0, STOP)
@@ -734,7 +726,7 @@ def fig_step(R, path):
     for ax, law in zip(axes, ("IFSM", "ISM")):
         for i, h in enumerate(("", " h=2ms", " h=5ms", " h=10ms")):
             r = R[law + h]
-            n = np.linalg.norm(np.vstack([r["e0"], r["e1"], r["e2"]]), axis=0)
+            n = error_norm(r)
             ax.plot(
                 r.time,
                 np.log10(np.maximum(n, 1e-12)),
@@ -759,7 +751,7 @@ def fig_uncertainty(R, path):
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     for j, label in enumerate(["exact"] + list(uncertainty_cases())):
         r = R["IFSM" if label == "exact" else f"IFSM {label}"]
-        n = np.linalg.norm(np.vstack([r["e0"], r["e1"], r["e2"]]), axis=0)
+        n = error_norm(r)
         style = dict(color="k", lw=1.5) if label == "exact" else dict(color=f"C{j % 10}", lw=0.8)
         axes[0].plot(r.time, np.log10(np.maximum(n, 1e-12)), label=label, **style)
         axes[1].plot(r.time, r["q_b"] * 1e3, **style)

@@ -17,12 +17,12 @@ Case i (i = 0, 1, ...) draws, from numpy's default_rng(SeedSequence([seed, i])) 
     uses a sin(t) instead (reproduce.py's check), `mixed` draws one of the two per case.
 Each case is the paper's scenario otherwise: controller mode IFSM, 10 s at 1 ms.
 
-Metrics per case (definitions imported from spacerobot.reproduce): outcome (ok, or the
+Metrics per case (definitions in spacerobot.scoring): outcome (ok, or the
 plant's / controller's discard / error with the variable it names, nonfinite, ...),
 convergence time tconv_i = first time after which |e_i| stays below 0.0199 rad
-(reproduce.convergence_time) and the system's tconv = max_i tconv_i, the late tracking
-error max |e_i| over t >= 5.6 s (reproduce.LATE), the final |e_i|, the peak base
-vibration max |q_b| (whole run and t >= 2 s, reproduce.STEADY), the peak link modal
+(scoring.convergence_time) and the system's tconv = max_i tconv_i, the late tracking
+error max |e_i| over t >= 5.6 s (scoring.LATE), the final |e_i|, the peak base
+vibration max |q_b| (whole run and t >= 2 s, scoring.STEADY), the peak link modal
 coordinates |delta11| .. |delta22| after the transient (t >= 2 s) and the peak torque.
 Metrics that need the whole run are empty for a run that ended early.
 
@@ -62,7 +62,23 @@ import numpy as np  # noqa: E402
 
 from spacerobot import CONTROLLER_FMU, PLANT_FMU  # noqa: E402
 from spacerobot.cosim import Master  # noqa: E402
-from spacerobot.reproduce import LATE, STEADY, STEP, STOP, THRESHOLD, convergence_time  # noqa: E402
+from spacerobot.reproduce import STEP, STOP  # noqa: E402
+from spacerobot.scoring import (  # noqa: E402
+    JOINT_DEFLECTIONS,
+    LATE,
+    LINK_MODES,
+    STEADY,
+    THRESHOLD,
+    TORQUES,
+    convergence_times,
+    final_error,
+    late_errors,
+    nan_if_none,
+    peak,
+    peak_of,
+    system_convergence_time,
+    tracks,
+)
 
 PLANT = PLANT_FMU
 CONTROLLER = CONTROLLER_FMU
@@ -71,8 +87,6 @@ LENGTH_SPREAD = 0.02  # +-2 % of the nominal lengths (l0, l1, l2: measured on a 
 D_MAX = 5.0  # N.m: the paper's disturbance amplitude
 DISTURBANCES = ("constant", "sine", "mixed")
 D_INPUTS = ("d0", "d1", "d2")
-LINK_MODES = ("delta11", "delta12", "delta21", "delta22")
-TORQUES = ("tau0", "tau_m1", "tau_m2")
 RECORD = ["e0", "e1", "e2", "q_b", "sigma1", "sigma2", *LINK_MODES, *TORQUES]
 
 OUTCOME_COLUMNS = ["status", "t_end", "fmu", "variable"]
@@ -220,38 +234,33 @@ def _close_all():
 
 
 def case_metrics(r) -> dict:
-    """The metrics of one Result (reproduce.py's definitions); NaN where the run ended early."""
+    """The metrics of one Result (spacerobot.scoring's definitions); NaN where the run ended early."""
     t = r.time
     complete = r.outcome.ok
     nan = float("nan")
-
-    def peak(name, t0=None):
-        x = r[name] if t0 is None else r[name][t >= t0]
-        return float(np.max(np.abs(x))) if len(x) else nan
-
     m = {
         "status": r.outcome.status,
         "t_end": float(r.outcome.time if r.outcome.time is not None else t[-1]),
         "fmu": r.outcome.fmu or "",
         "variable": r.outcome.variable or "",
     }
+    tconv = convergence_times(r) if complete else [None] * 3
+    late = late_errors(r) if complete else [nan] * 3
     for i in range(3):
-        tc = convergence_time(t, r[f"e{i}"]) if complete else None
-        m[f"tconv{i}"] = nan if tc is None else tc
-    times = [m[f"tconv{i}"] for i in range(3)]
-    m["tconv"] = nan if any(math.isnan(x) for x in times) else max(times)  # all |e_i| below from then on
+        m[f"tconv{i}"] = nan_if_none(tconv[i])
+    m["tconv"] = nan_if_none(system_convergence_time(tconv))  # all |e_i| below from then on
     for i in range(3):
-        m[f"late_e{i}"] = peak(f"e{i}", LATE) if complete else nan
-    m["late_e"] = max(m[f"late_e{i}"] for i in range(3)) if complete else nan
-    m["final_e"] = float(max(abs(r[f"e{i}"][-1]) for i in range(3))) if complete else nan
-    m["max_q_b"] = peak("q_b") if len(t) else nan
-    m["steady_q_b"] = peak("q_b", STEADY) if complete else nan
+        m[f"late_e{i}"] = late[i]
+    m["late_e"] = max(late) if complete else nan
+    m["final_e"] = final_error(r) if complete else nan
+    m["max_q_b"] = peak(t, r["q_b"])
+    m["steady_q_b"] = peak(t, r["q_b"], STEADY) if complete else nan
     for n in LINK_MODES:
-        m[f"steady_{n}"] = peak(n, STEADY) if complete else nan
-    m["max_sigma"] = max(peak(n) for n in ("sigma1", "sigma2")) if len(t) else nan
-    m["max_delta"] = max(peak(n) for n in LINK_MODES) if len(t) else nan
-    m["max_tau"] = max(peak(n) for n in TORQUES) if len(t) else nan
-    m["steady_tau"] = max(peak(n, STEADY) for n in TORQUES) if complete else nan
+        m[f"steady_{n}"] = peak(t, r[n], STEADY) if complete else nan
+    m["max_sigma"] = peak_of(r, JOINT_DEFLECTIONS)
+    m["max_delta"] = peak_of(r, LINK_MODES)
+    m["max_tau"] = peak_of(r, TORQUES)
+    m["steady_tau"] = peak_of(r, TORQUES, STEADY) if complete else nan
     return m
 
 
@@ -572,9 +581,9 @@ def summary_markdown(result: SweepResult, command: str) -> str:
     for label, c in sorted(counts.items(), key=lambda kv: -kv[1]):
         out.append(f"| {label} | {c} | {100 * c / n:.1f} % |")
     settled = int(np.sum(~np.isnan(tconv)))
-    tracks = int(np.sum(late < THRESHOLD))
+    n_track = sum(tracks([x]) for x in late)
     track = (
-        f"{tracks} track (max |e_i| < {THRESHOLD} rad for t ≥ {LATE:g} s)"
+        f"{n_track} track (max |e_i| < {THRESHOLD} rad for t ≥ {LATE:g} s)"
         if info["stop_time"] > LATE
         else f"none has a late error (the runs end before {LATE:g} s)"
     )

@@ -8,7 +8,7 @@ Each candidate (a set of controller parameters) is scored by closed loops of the
 (IFSM, 10 s at 1 ms, the paper's scenario of Sec. 5, through spacerobot.cosim):
 
 - the **paper's scenario** with the controller's nominal model equal to the plant:
-  tracking = max |e_i| on 5.6-10 s (spacerobot.reproduce's LATE), and the peaks over
+  tracking = max |e_i| on 5.6-10 s (spacerobot.scoring's LATE), and the peaks over
   0-10 s of |q_b|, |sigma_k|, |delta_kj| and of the torques;
 - **robustness** = the share of a fixed set of `--draws` nominal models that track
   (|e_i| < 0.0199 rad on 5.6-10 s): the lengths within +-2 %, the other 11 nominal_*
@@ -45,8 +45,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from spacerobot import sweep  # noqa: E402
-from spacerobot.reproduce import THRESHOLD  # noqa: E402
+from spacerobot import scoring, sweep  # noqa: E402
+from spacerobot.scoring import LATE, THRESHOLD  # noqa: E402
 
 Q_B_BOUND = 0.015  # m: the paper's base-vibration bound for IFSM (Sec. 5)
 FAILED = 1.0  # rad, m: the score of a run that did not reach 10 s
@@ -114,7 +114,8 @@ def paper_case(controller: str) -> dict:
 
 
 def tracks(row) -> bool:
-    return row["status"] == "ok" and row["late_e"] < THRESHOLD
+    """A sweep row's run reached the stop time and tracks (scoring.tracks on its late error)."""
+    return row["status"] == "ok" and scoring.tracks([row["late_e"]])
 
 
 def score(paper: dict, robust: list[dict]) -> dict:
@@ -133,7 +134,7 @@ def score(paper: dict, robust: list[dict]) -> dict:
         "robustness": sum(tracks(r) for r in robust) / len(robust) if robust else 0.0,
         "paper_status": paper["status"],
     }
-    s["feasible"] = bool(ok and s["tracking"] < THRESHOLD and s["max_q_b"] <= Q_B_BOUND)
+    s["feasible"] = bool(ok and scoring.tracks([s["tracking"]]) and s["max_q_b"] <= Q_B_BOUND)
     return s
 
 
@@ -266,7 +267,7 @@ def plot(rows, path):
     first = np.array([r["candidate"] == 0 for r in rows])
     pairs = [("tracking", "max_q_b"), ("tracking", "robustness"), ("max_q_b", "robustness")]
     labels = {
-        "tracking": "tracking: max |e_i|, 5.6–10 s [rad]",
+        "tracking": f"tracking: max |e_i|, {LATE:g}–10 s [rad]",
         "max_q_b": "vibration: max |q_b| [m]",
         "robustness": "robustness: share of draws that track",
     }
@@ -306,7 +307,7 @@ def summary_markdown(result: TuneResult, command: str) -> str:
         f"nominal_* ±{info['spread'] * 100:g} %, seed {info['seed']}); {info['runs']} closed loops of 10 s in "
         f"{info['wall']:.1f} s on {info['scheduler']}.",
         "",
-        f"{len(feasible)} candidates meet the paper's bounds (tracking < {THRESHOLD} rad after 5.6 s, "
+        f"{len(feasible)} candidates meet the paper's bounds (tracking < {THRESHOLD} rad after {LATE:g} s, "
         f"max |q_b| ≤ {Q_B_BOUND} m).",
         "",
         "| candidate | robustness | tracking [rad] | max abs q_b [m] | max abs σ [rad] | max abs δ [m] | "

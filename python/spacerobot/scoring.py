@@ -1,0 +1,111 @@
+"""The scores of a closed-loop run, defined once for reproduce, sweep, tune and the tests.
+
+Every function takes the recorded arrays (a `spacerobot.cosim.Result`, or anything with
+`.time` and `[name]`), so the same definition scores the paper's scenarios, a sweep's
+cases and a tuner's candidates:
+
+- the tracking error e_i = q_i - q_d,i (the controller's outputs e0, e1, e2);
+- convergence time of a coordinate: the first time after which |e_i| stays below
+  THRESHOLD up to the end of the run (the paper's Sec. 5: "the error is 0.0199 rad at
+  ..."), and the system's: the latest coordinate's;
+- tracking: every |e_i| below THRESHOLD for t >= LATE (the paper's IFSM system
+  convergence time);
+- peaks: max |x| over the run, or over t >= STEADY (after the initial transient), of the
+  base vibration q_b, the joint deflections sigma_k = q_mk - q_k (Eq. (11)), the link
+  modal coordinates delta_kj and the torques tau.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+#: rad: the paper's tracking level ("the error is 0.0199 rad at ...", Sec. 5).
+THRESHOLD = 0.0199
+#: s: the paper's IFSM system convergence time; "tracks" means every |e_i| < THRESHOLD after it.
+LATE = 5.6
+#: s: the paper's ISM system convergence bound ("< 6 s"): ISM tracks after it.
+ISM_LATE = 6.0
+#: s: "after the initial transient" (the 0.5 rad initial error is gone, joint errors < 0.02 rad).
+STEADY = 2.0
+
+ERRORS = ("e0", "e1", "e2")
+JOINT_DEFLECTIONS = ("sigma1", "sigma2")
+LINK_MODES = ("delta11", "delta12", "delta21", "delta22")
+TORQUES = ("tau0", "tau_m1", "tau_m2")
+
+
+def peak(t: np.ndarray, x: np.ndarray, after: float | None = None) -> float:
+    """max |x| over the run, or over t >= `after`; NaN if there is no such sample."""
+    if after is not None:
+        x = x[t >= after]
+    return float(np.max(np.abs(x))) if len(x) else float("nan")
+
+
+def peak_of(r, names: Iterable[str], after: float | None = None) -> float:
+    """The largest of the peaks of the recorded variables `names` (e.g. every torque)."""
+    return max(peak(r.time, r[n], after) for n in names)
+
+
+def convergence_time(t: np.ndarray, e: np.ndarray, threshold: float = THRESHOLD) -> float | None:
+    """First time after which |e| stays below threshold (None if it never settles)."""
+    above = np.nonzero(np.abs(e) >= threshold)[0]
+    if len(above) == 0:
+        return float(t[0])
+    if above[-1] == len(t) - 1:
+        return None
+    return float(t[above[-1] + 1])
+
+
+def convergence_times(r, threshold: float = THRESHOLD) -> list[float | None]:
+    """The convergence time of each coordinate's error e0, e1, e2."""
+    return [convergence_time(r.time, r[n], threshold) for n in ERRORS]
+
+
+def system_convergence_time(times: Sequence[float | None]) -> float | None:
+    """The system's convergence time: the latest coordinate's (None if one never settles)."""
+    return None if any(x is None for x in times) else max(times)
+
+
+def late_errors(r, after: float = LATE) -> list[float]:
+    """max |e_i| for t >= `after`, i = 0, 1, 2."""
+    return [peak(r.time, r[n], after) for n in ERRORS]
+
+
+def tracks(errors: Iterable[float | None], threshold: float = THRESHOLD) -> bool:
+    """Every late error is below the tracking level (a missing or NaN one is not)."""
+    return all(x is not None and x < threshold for x in errors)
+
+
+def final_error(r) -> float:
+    """max_i |e_i| at the last recorded point."""
+    return float(max(abs(r[n][-1]) for n in ERRORS))
+
+
+def error_norm(r) -> np.ndarray:
+    """||e|| = ||q - q_d|| at every recorded point (the paper's Fig. 13)."""
+    return np.linalg.norm(np.vstack([r[n] for n in ERRORS]), axis=0)
+
+
+def oscillation(t: np.ndarray, x: np.ndarray, t0: float = 5.0, window: float = 0.2) -> list[float]:
+    """(amplitude, frequency [Hz]) of what is left of x on [t0, end] after a `window` moving average."""
+    k = t >= t0
+    y, tt = x[k], t[k]
+    n = 2 * int(round(window / (tt[1] - tt[0]) / 2)) + 1  # odd: the average is centred
+    mean = np.convolve(y, np.ones(n) / n, mode="valid")
+    y = y[n // 2 : n // 2 + len(mean)] - mean
+    spectrum = np.abs(np.fft.rfft(y))
+    f = np.fft.rfftfreq(len(y), tt[1] - tt[0])
+    return [float(np.max(np.abs(y))), float(f[1:][np.argmax(spectrum[1:])])]
+
+
+def nan_if_none(x: float | None) -> float:
+    """A score for a table of floats: NaN where there is none."""
+    return float("nan") if x is None else x
+
+
+def is_missing(x: float | None) -> bool:
+    """A score that does not exist: None or NaN."""
+    return x is None or math.isnan(x)
