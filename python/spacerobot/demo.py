@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from spacerobot import PLANT_FMU  # noqa: E402
+from spacerobot import FMU_HELP, fmu_argument, plant_fmu  # noqa: E402
 from spacerobot.plant import INPUTS, STATES, simulate  # noqa: E402
 
 PULSE = (0.5, 1.0, 2.0)  # start [s], end [s], tau_m1 [N.m]
@@ -24,8 +24,9 @@ PULSE = (0.5, 1.0, 2.0)  # start [s], end [s], tau_m1 [N.m]
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default="out")
-    parser.add_argument("--fmu", default=PLANT_FMU, help="the plant FMU (default: the repository's dist/)")
+    parser.add_argument("--fmu", help=f"the plant FMU ({FMU_HELP})")
     args = parser.parse_args(argv)
+    fmu = fmu_argument(parser, args.fmu, plant_fmu)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 
@@ -38,10 +39,8 @@ def main(argv=None):
     )
     start = time.perf_counter()
     outputs = STATES + ["energy", "sigma1", "sigma2"]
-    r = simulate(args.fmu, stop_time=10.0, step=1e-3, start_values={"delta11": 0.01}, output=outputs)
-    r_pulse = simulate(
-        args.fmu, stop_time=10.0, step=1e-3, start_values={"delta11": 0.01}, inputs=signal, output=outputs
-    )
+    r = simulate(fmu, stop_time=10.0, step=1e-3, start_values={"delta11": 0.01}, output=outputs)
+    r_pulse = simulate(fmu, stop_time=10.0, step=1e-3, start_values={"delta11": 0.01}, inputs=signal, output=outputs)
     wall = time.perf_counter() - start
 
     t = r_pulse["time"]

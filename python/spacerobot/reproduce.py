@@ -23,7 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from spacerobot import CONTROLLER_FMU, PLANT_FMU  # noqa: E402
+from spacerobot import FMU_HELP, controller_fmu, fmu_argument, plant_fmu  # noqa: E402
 from spacerobot.cosim import Master  # noqa: E402
 from spacerobot.scoring import (  # noqa: E402
     ISM_LATE,
@@ -807,15 +807,17 @@ def figures(R, out):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="out")
-    parser.add_argument("--plant", default=PLANT_FMU)
-    parser.add_argument("--controller", default=CONTROLLER_FMU)
+    parser.add_argument("--plant", help=f"the plant FMU ({FMU_HELP})")
+    parser.add_argument("--controller", help=f"the controller FMU ({FMU_HELP})")
     parser.add_argument("--docs", metavar="DIR", help="also copy the PNGs to DIR (e.g. docs/figures)")
     args = parser.parse_args(argv)
+    plant = fmu_argument(parser, args.plant, plant_fmu)
+    controller = fmu_argument(parser, args.controller, controller_fmu)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
 
-    with Master(args.plant, args.controller, quiet=True) as master:
+    with Master(plant, controller, quiet=True) as master:
         print(
             f"wired {len(master.wired)} variables by name; unwired inputs: "
             + "; ".join(f"{r}: {', '.join(n) or 'none'}" for r, n in master.unwired_by_wiring.items())

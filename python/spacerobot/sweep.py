@@ -60,7 +60,7 @@ from pathlib import Path
 
 import numpy as np  # noqa: E402
 
-from spacerobot import CONTROLLER_FMU, PLANT_FMU  # noqa: E402
+from spacerobot import FMU_HELP, controller_fmu, fmu_argument, plant_fmu  # noqa: E402
 from spacerobot.cosim import Master  # noqa: E402
 from spacerobot.reproduce import STEP, STOP  # noqa: E402
 from spacerobot.scoring import (  # noqa: E402
@@ -80,8 +80,6 @@ from spacerobot.scoring import (  # noqa: E402
     tracks,
 )
 
-PLANT = PLANT_FMU
-CONTROLLER = CONTROLLER_FMU
 SPREAD = 0.2  # +-20 % of each nominal parameter's default (masses, inertias, stiffnesses: estimated)
 LENGTH_SPREAD = 0.02  # +-2 % of the nominal lengths (l0, l1, l2: measured on a real robot)
 D_MAX = 5.0  # N.m: the paper's disturbance amplitude
@@ -114,10 +112,12 @@ INFO_COLUMNS = ["message", "wall", "worker", "instance_run"]
 # ---------------------------------------------------------------------------- cases
 
 
-def nominal_parameters(controller: str = CONTROLLER) -> dict[str, float]:
-    """The controller's `nominal_*` Real parameters and their defaults, in model-description order."""
+def nominal_parameters(controller: str | None = None) -> dict[str, float]:
+    """The controller's `nominal_*` Real parameters and their defaults, in model-description
+    order (controller: the FMU's path, default `spacerobot.controller_fmu()`)."""
     from fmpy import read_model_description
 
+    controller = controller or controller_fmu()
     md = read_model_description(controller)
     out = {
         v.name: float(v.start)
@@ -129,13 +129,13 @@ def nominal_parameters(controller: str = CONTROLLER) -> dict[str, float]:
     return out
 
 
-def lengths(controller: str = CONTROLLER) -> set[str]:
+def lengths(controller: str | None = None) -> set[str]:
     """The `nominal_*` parameters that are lengths (unit m): l0, l1, l2."""
     from fmpy import read_model_description
 
     return {
         v.name
-        for v in read_model_description(controller).modelVariables
+        for v in read_model_description(controller or controller_fmu()).modelVariables
         if v.name.startswith("nominal_") and v.unit == "m"
     }
 
@@ -168,7 +168,9 @@ def draw_case(
     return case
 
 
-def draw_cases(n: int, seed: int = 0, first: int = 0, controller: str = CONTROLLER, **kw) -> list[dict]:
+def draw_cases(n: int, seed: int = 0, first: int = 0, controller: str | None = None, **kw) -> list[dict]:
+    """Cases first .. first+n-1 of `seed` (draw_case) for the controller FMU's nominal_* parameters."""
+    controller = controller or controller_fmu()
     nominal = nominal_parameters(controller)
     kw.setdefault("length_names", frozenset(lengths(controller)))
     return [draw_case(seed, i, nominal, **kw) for i in range(first, first + n)]
@@ -368,8 +370,8 @@ class SweepResult:
 def run_cases(
     client,
     cases,
-    plant=PLANT,
-    controller=CONTROLLER,
+    plant=None,
+    controller=None,
     stop_time=STOP,
     step=STEP,
     progress=True,
@@ -383,7 +385,7 @@ def run_cases(
     limit; a TimeoutError after it, the unfinished tasks cancelled)."""
     from distributed import as_completed
 
-    plant, controller = str(Path(plant).resolve()), str(Path(controller).resolve())
+    plant, controller = str(Path(plant or plant_fmu()).resolve()), str(Path(controller or controller_fmu()).resolve())
     client.wait_for_workers(wait_for_workers, timeout=timeout)
     checks = client.run(task, "worker_check", plant, controller)  # also imports the modules on every worker
     bad = {w: c["missing"] for w, c in checks.items() if c["missing"]}
@@ -452,8 +454,8 @@ def sweep(
     runs: int,
     seed: int = 0,
     first: int = 0,
-    plant: str = PLANT,
-    controller: str = CONTROLLER,
+    plant: str | None = None,
+    controller: str | None = None,
     stop_time: float = STOP,
     step: float = STEP,
     spread: float = SPREAD,
@@ -465,7 +467,10 @@ def sweep(
     progress: bool = True,
     run_timeout: float | None = None,
 ) -> SweepResult:
-    """Cases first .. first+runs-1 of `seed`, on a LocalCluster or on `scheduler` (same code path)."""
+    """Cases first .. first+runs-1 of `seed`, on a LocalCluster or on `scheduler` (same code
+    path). plant, controller: the FMUs' paths (default: `spacerobot.plant_fmu()` and
+    `controller_fmu()`)."""
+    plant, controller = plant or plant_fmu(), controller or controller_fmu()
     cases = draw_cases(
         runs,
         seed,
@@ -851,14 +856,16 @@ def main(argv=None):
         default="constant",
         help="constant (the paper's reading, default), sine (a sin t) or mixed (one of the two per case)",
     )
-    p.add_argument("--plant", default=PLANT)
-    p.add_argument("--controller", default=CONTROLLER)
+    p.add_argument("--plant", help=f"the plant FMU ({FMU_HELP})")
+    p.add_argument("--controller", help=f"the controller FMU ({FMU_HELP})")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
     if args.runs < 1 or args.seed < 0 or args.first < 0:
         p.error("--runs must be >= 1, --seed and --first >= 0")
     if args.scheduler and args.n_workers:
         p.error("--n-workers sizes the embedded LocalCluster; with --scheduler the workers are the scheduler's")
+    args.plant = fmu_argument(p, args.plant, plant_fmu)
+    args.controller = fmu_argument(p, args.controller, controller_fmu)
     command = "spacerobot-sweep " + " ".join(argv if argv is not None else sys.argv[1:])
     result = sweep(
         args.runs,

@@ -45,6 +45,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import spacerobot  # noqa: E402
 from spacerobot import scoring, sweep  # noqa: E402
 from spacerobot.scoring import LATE, THRESHOLD  # noqa: E402
 
@@ -148,8 +149,8 @@ def tune(
     candidates: int,
     n_draws: int,
     seed: int = 0,
-    plant: str = sweep.PLANT,
-    controller: str = sweep.CONTROLLER,
+    plant: str | None = None,
+    controller: str | None = None,
     scheduler: str | None = None,
     n_workers: int | None = None,
     batch: int | None = None,
@@ -158,7 +159,8 @@ def tune(
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    plant, controller = str(Path(plant).resolve()), str(Path(controller).resolve())
+    plant = str(Path(plant or spacerobot.plant_fmu()).resolve())
+    controller = str(Path(controller or spacerobot.controller_fmu()).resolve())
     base = defaults(controller)
     paper = paper_case(controller)
     nominal = draws(n_draws, seed, controller)
@@ -351,12 +353,14 @@ def main(argv=None):
     )
     p.add_argument("--n-workers", type=int, help="LocalCluster worker processes (default: the number of cores)")
     p.add_argument("--batch", type=int, help="candidates asked at a time (default: 2 per worker)")
-    p.add_argument("--plant", default=sweep.PLANT)
-    p.add_argument("--controller", default=sweep.CONTROLLER)
+    p.add_argument("--plant", help=f"the plant FMU ({spacerobot.FMU_HELP})")
+    p.add_argument("--controller", help=f"the controller FMU ({spacerobot.FMU_HELP})")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
     if args.candidates < 1 or args.draws < 1 or args.seed < 0:
         p.error("--candidates and --draws must be >= 1, --seed >= 0")
+    args.plant = spacerobot.fmu_argument(p, args.plant, spacerobot.plant_fmu)
+    args.controller = spacerobot.fmu_argument(p, args.controller, spacerobot.controller_fmu)
     command = "spacerobot-tune " + " ".join(argv if argv is not None else sys.argv[1:])
     result = tune(
         args.candidates,
