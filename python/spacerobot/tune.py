@@ -12,7 +12,7 @@ Each candidate (a set of controller parameters) is scored by closed loops of the
   0-10 s of |q_b|, |sigma_k|, |delta_kj| and of the torques;
 - **robustness** = the share of a fixed set of `--draws` nominal models that track
   (|e_i| < 0.0199 rad on 5.6-10 s): the lengths within +-2 %, the other 11 nominal_*
-  parameters within +-20 % (spacerobot.sweep's draws, the same for every candidate).
+  parameters within +-20 % (spacerobot.sampling's draws, the same for every candidate).
 
 optuna's multi-objective TPE sampler maximises robustness and minimises tracking and
 |q_b|, under the paper's bounds as constraints (tracking < 0.0199 rad, max |q_b| <=
@@ -46,7 +46,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import spacerobot  # noqa: E402
-from spacerobot import scoring, sweep  # noqa: E402
+from spacerobot import runner, sampling, scoring  # noqa: E402
 from spacerobot.scoring import LATE, THRESHOLD  # noqa: E402
 
 Q_B_BOUND = 0.015  # m: the paper's base-vibration bound for IFSM (Sec. 5)
@@ -104,13 +104,13 @@ def suggest(trial, space=SPACE) -> dict[str, float]:
 
 def draws(n: int, seed: int, controller: str) -> list[dict]:
     """The fixed nominal models of the robustness score (no disturbance)."""
-    return sweep.draw_cases(n, seed, controller=controller, d_max=0.0)
+    return sampling.draw_cases(n, seed, controller=controller, d_max=0.0)
 
 
 def paper_case(controller: str) -> dict:
     """The paper's scenario: the nominal model is the plant."""
-    case = {"index": -1, "seed": -1, **sweep.nominal_parameters(controller), "d_shape": "constant"}
-    case.update({f"{n}_amp": 0.0 for n in sweep.D_INPUTS})
+    case = {"index": -1, "seed": -1, **sampling.nominal_parameters(controller), "d_shape": "constant"}
+    case.update({f"{n}_amp": 0.0 for n in sampling.D_INPUTS})
     return case
 
 
@@ -170,14 +170,14 @@ def tune(
     rows = []
     t0 = time.perf_counter()
     bar = _progress_bar(candidates * (1 + n_draws)) if progress else None
-    with sweep.connect(scheduler, n_workers) as client:
+    with runner.connect(scheduler, n_workers) as client:
         client.wait_for_workers(1, timeout=60)
         workers = len(client.scheduler_info()["workers"])
         size = batch or 2 * workers
 
         def submit(case, params):
             return client.submit(
-                sweep.task, "run_case", plant, controller, case, sweep.STOP, sweep.STEP, settings=params, pure=False
+                runner.task, "run_case", plant, controller, case, runner.STOP, runner.STEP, settings=params, pure=False
             )
 
         while len(rows) < candidates:
@@ -196,8 +196,8 @@ def tune(
         "wall": time.perf_counter() - t0,
         "workers": workers,
         "scheduler": scheduler or f"LocalCluster({workers} workers)",
-        "length_spread": sweep.LENGTH_SPREAD,
-        "spread": sweep.SPREAD,
+        "length_spread": sampling.LENGTH_SPREAD,
+        "spread": sampling.SPREAD,
     }
     return TuneResult(rows, info)
 
