@@ -24,8 +24,8 @@ from pathlib import Path
 from spacerobot import controller_fmu, plant_fmu
 from spacerobot.cosim import Master
 from spacerobot.disturbances import disturbance
-from spacerobot.reproduce import STEP, STOP
 from spacerobot.sampling import D_INPUTS, D_MAX, LENGTH_SPREAD, SPREAD, draw_cases
+from spacerobot.scenarios import STEP, STOP
 from spacerobot.scoring import (
     JOINT_DEFLECTIONS,
     LINK_MODES,

@@ -55,7 +55,6 @@ import sys
 from pathlib import Path
 
 from spacerobot import FMU_HELP, controller_fmu, fmu_argument, plant_fmu
-from spacerobot.reproduce import STEP, STOP
 from spacerobot.runner import (
     INFO_COLUMNS,
     METRIC_COLUMNS,
@@ -82,6 +81,7 @@ from spacerobot.sampling import (
     lengths,
     nominal_parameters,
 )
+from spacerobot.scenarios import STEP, STOP
 from spacerobot.sweep_report import read_csv, summary_markdown, write_csv, write_outputs
 
 #: The sweep's API, from the modules it is made of.

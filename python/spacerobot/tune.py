@@ -39,15 +39,11 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-import spacerobot  # noqa: E402
-from spacerobot import runner, sampling, scoring  # noqa: E402
-from spacerobot.scoring import LATE, THRESHOLD  # noqa: E402
+import spacerobot
+from spacerobot import runner, sampling, scoring
+from spacerobot.scoring import LATE, THRESHOLD
 
 Q_B_BOUND = 0.015  # m: the paper's base-vibration bound for IFSM (Sec. 5)
 FAILED = 1.0  # rad, m: the score of a run that did not reach 10 s
@@ -263,6 +259,12 @@ def write_csv(rows, path):
 
 
 def plot(rows, path):
+    """pareto.png: tracking vs vibration vs robustness, the feasible candidates and the front marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
     x = {k: np.array([r[k] for r in rows], dtype=float) for k in ("tracking", "max_q_b", "robustness")}
     feasible = np.array([r["feasible"] for r in rows])
     front = np.array([r["pareto"] for r in rows])
