@@ -515,6 +515,6 @@ def md_run_times(timing):
         "",
         f"Each 10 s run (10,000 communication steps of both FMUs at 1 ms): {timing['per_run']}.",
         f"Whole script: {timing['total']:.1f} s ({timing['runs']:.1f} s in {timing['n_runs']} runs, "
-        f"{timing['plots']:.1f} s plotting).",
+        f"{timing['plots']:.1f} s plotting, {timing['animation']:.1f} s animating the IFSM run).",
         "",
     ]

@@ -8,7 +8,8 @@ nominal m0, EI1 = EI2 off by +-20 %) and ISM's boundary layer (0, 0.05 besides t
 0.02 rad/s). Every law at the FMU's defaults (ISM: the paper's lambda = 1, epsilon = 2).
 Writes out/fig03.png ... out/fig13.png (the paper's
 Figures 3-13), out/fig14_comm_step.png, out/fig15_uncertainty.png, out/claims.md (the
-claims table) and out/metrics.json; prints the table and the run times.
+claims table), out/metrics.json and out/ifsm.gif (the IFSM run animated by
+spacerobot.animate, deformations magnified x50); prints the table and the run times.
 
 The parts are modules of their own: spacerobot.scenarios (the runs), spacerobot.claims
 (the metrics, the claim rows and claims.md) and spacerobot.figures (the PNGs; matplotlib
@@ -58,6 +59,8 @@ __all__ = [
     "uncertainty_cases",
 ]
 
+#: The animation of the IFSM run, in --out (and --docs).
+ANIMATION = "ifsm.gif"
 #: The runs whose wall times the claims' "Run times" section reports.
 TIMED = ("IFSM", "ISM", "IFSM d=5", "ISM d=5")
 
@@ -80,13 +83,17 @@ def run_everything(plant: str, controller: str):
     return R, tfix
 
 
-def draw(R, out: Path) -> tuple[list[Path], float]:
-    """The PNGs into `out` (matplotlib imported here): their paths and the seconds spent."""
+def draw(R, out: Path, plant: str) -> tuple[list[Path], float, float]:
+    """The PNGs and the animation of the IFSM run (ANIMATION) into `out` (matplotlib imported
+    here): their paths, the seconds spent plotting and animating."""
+    from spacerobot.animate import animate_run
     from spacerobot.figures import figures
 
     t0 = time.perf_counter()
     paths = figures(R, out)
-    return paths, time.perf_counter() - t0
+    t1 = time.perf_counter()
+    paths.append(animate_run(R["IFSM"], out / ANIMATION, plant=plant))
+    return paths, t1 - t0, time.perf_counter() - t1
 
 
 def main(argv=None):
@@ -94,7 +101,7 @@ def main(argv=None):
     parser.add_argument("--out", default="out")
     parser.add_argument("--plant", help=f"the plant FMU ({FMU_HELP})")
     parser.add_argument("--controller", help=f"the controller FMU ({FMU_HELP})")
-    parser.add_argument("--docs", metavar="DIR", help="also copy the PNGs to DIR (e.g. docs/figures)")
+    parser.add_argument("--docs", metavar="DIR", help="also copy the PNGs and the GIF to DIR (e.g. docs/figures)")
     args = parser.parse_args(argv)
     plant = fmu_argument(parser, args.plant, plant_fmu)
     controller = fmu_argument(parser, args.controller, controller_fmu)
@@ -104,7 +111,7 @@ def main(argv=None):
     R, tfix = run_everything(plant, controller)
     t_runs = time.perf_counter() - start
     M = {name: metrics(r) for name, r in R.items()}
-    paths, t_plots = draw(R, out)
+    paths, t_plots, t_animation = draw(R, out, plant)
     walls = [R[n].wall_time for n in TIMED]
     fmu = [sum(R[n].fmu_time.values()) for n in TIMED]
     timing = {
@@ -112,6 +119,7 @@ def main(argv=None):
         f"of which {min(fmu):.2f}–{max(fmu):.2f} s inside FMU calls",
         "runs": t_runs,
         "plots": t_plots,
+        "animation": t_animation,
         "n_runs": len(R) + 2,
         "total": time.perf_counter() - start,
     }

@@ -1,6 +1,11 @@
-"""Where the scripts find the FMUs without --plant / --controller (spacerobot.find_fmu):
-$SPACEROBOT_DIST alone if set, else ./dist, else the source tree's dist/; a missing FMU is
-an error that names every place looked at."""
+"""The package's layout:
+
+- where the scripts find the FMUs without --plant / --controller (spacerobot.find_fmu):
+  $SPACEROBOT_DIST alone if set, else ./dist, else the source tree's dist/; a missing FMU
+  is an error that names every place looked at;
+- importing the studies (reproduce, sweep, tune; what Dask workers import) loads no
+  matplotlib: only drawing does.
+"""
 
 import subprocess
 import sys
@@ -36,3 +41,9 @@ def test_a_missing_fmu_is_a_usage_error_naming_where_it_looked(tmp_path):
     p = subprocess.run([script, "--out", str(tmp_path)], capture_output=True, text=True, env=env)
     assert p.returncode == 2, p.stderr
     assert f"{tmp_path / 'nowhere' / spacerobot.PLANT_NAME}" in p.stderr and "make fmus" in p.stderr
+
+
+def test_importing_the_studies_loads_no_matplotlib():
+    code = "import sys, spacerobot.reproduce, spacerobot.sweep, spacerobot.tune; print('matplotlib' in sys.modules)"
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert p.stdout.strip() == "False"
