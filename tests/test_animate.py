@@ -55,7 +55,7 @@ def test_a_rigid_pose_is_the_chain_of_the_lengths(params):
 def test_a_short_run_through_the_fmus_is_a_gif_with_a_frame_per_drawn_point(tmp_path, plant_fmu, controller_fmu):
     r = animate.run_ifsm(plant_fmu, controller_fmu, stop_time=0.5)
     assert r.outcome.ok, r.outcome
-    out = animate.animate_run(r, tmp_path / "short.gif", plant_fmu, fps=10, every=100)
+    out = animate.animate_run(r.data, tmp_path / "short.gif", plant_fmu, fps=10, every=100)
     with Image.open(out) as im:
         assert im.format == "GIF" and im.size == (animate.WIDTH_PX, animate.WIDTH_PX)
         assert im.n_frames == 6  # t = 0, 0.1, ..., 0.5 s (501 points, every 100th)
@@ -90,6 +90,6 @@ def test_a_cosim_csv_is_animated_and_one_without_the_columns_is_refused(tmp_path
 
 @pytest.mark.parametrize("name,message", [("x.png", "as .gif or .mp4"), ("x.gif", "magnify must be")])
 def test_bad_options_are_refused_before_drawing(tmp_path, plant_fmu, name, message):
-    r = animate.Recording({n: np.zeros(3) for n in animate.NEEDED} | {"time": np.array([0.0, 0.1, 0.2])})
+    data = {n: np.zeros(3) for n in animate.NEEDED} | {"time": np.array([0.0, 0.1, 0.2])}
     with pytest.raises(ValueError, match=message):
-        animate.animate_run(r, tmp_path / name, plant_fmu, magnify=-1.0 if name == "x.gif" else 1.0)
+        animate.animate_run(data, tmp_path / name, plant_fmu, magnify=-1.0 if name == "x.gif" else 1.0)

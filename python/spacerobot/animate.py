@@ -27,7 +27,6 @@ import argparse
 import math
 import shutil
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -49,32 +48,15 @@ DPI = 100
 SAMPLES = 41
 
 
-@dataclass
-class Recording:
-    """Recorded signals read from a CSV: `rec.time`, `rec["q0"]` (the interface of cosim.Result)."""
-
-    data: dict[str, np.ndarray]
-
-    @property
-    def time(self) -> np.ndarray:
-        return self.data["time"]
-
-    def __getitem__(self, name):
-        return self.data[name]
-
-    def __contains__(self, name):
-        return name in self.data
-
-
 def missing_columns(names) -> list[str]:
     """The variables of NEEDED that `names` lacks, in NEEDED's order."""
     have = set(names)
     return [n for n in NEEDED if n not in have]
 
 
-def read_csv(path) -> Recording:
-    """A `spacerobot-cosim --csv` file (a header of names, then one row per point); a
-    ValueError naming the missing columns if it lacks some of NEEDED."""
+def read_csv(path) -> dict[str, np.ndarray]:
+    """A `spacerobot-cosim --csv` file (a header of names, then one row per point) as
+    {name: column}; a ValueError naming the missing columns if it lacks some of NEEDED."""
     path = Path(path)
     with open(path, encoding="utf-8") as f:
         header = [h.strip() for h in f.readline().split(",")]
@@ -87,7 +69,7 @@ def read_csv(path) -> Recording:
     values = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     if len(values) < 1:
         raise ValueError(f"{path} has no data rows")
-    return Recording({name: values[:, i] for i, name in enumerate(header)})
+    return {name: values[:, i] for i, name in enumerate(header)}
 
 
 def plant_parameters(plant: str) -> dict[str, float]:
@@ -133,17 +115,17 @@ def pose(p: dict[str, float], x: dict[str, float]) -> dict[str, np.ndarray]:
     }
 
 
-def configuration(r, k: int, magnify: float) -> dict[str, float]:
-    """Frame k's configuration, its elastic deformations (q_b, delta_kj) times `magnify`."""
-    x = {n: float(r[n][k]) for n in ROBOT}
+def configuration(data, k: int, magnify: float) -> dict[str, float]:
+    """Point k's configuration, its elastic deformations (q_b, delta_kj) times `magnify`."""
+    x = {n: float(data[n][k]) for n in ROBOT}
     for n in ("q_b", "delta11", "delta12", "delta21", "delta22"):
         x[n] *= magnify
     return x
 
 
-def desired(r, k: int) -> dict[str, float]:
-    """Frame k's desired pose: the rigid robot (no deformation) at q_d."""
-    return {"q_b": 0.0, **{f"q{i}": float(r[f"qd{i}"][k]) for i in range(3)}, **dict.fromkeys(ROBOT[4:], 0.0)}
+def desired(data, k: int) -> dict[str, float]:
+    """Point k's desired pose: the rigid robot (no deformation) at q_d."""
+    return {"q_b": 0.0, **{f"q{i}": float(data[f"qd{i}"][k]) for i in range(3)}, **dict.fromkeys(ROBOT[4:], 0.0)}
 
 
 def base_square(p: dict[str, float], q: dict[str, np.ndarray]) -> np.ndarray:
@@ -168,10 +150,9 @@ def _limits(p, poses) -> tuple[tuple[float, float], tuple[float, float]]:
     return (centre[0] - half, centre[0] + half), (centre[1] - half, centre[1] + half)
 
 
-def frame_indices(r, fps: int, every: int | None) -> np.ndarray:
+def frame_indices(t: np.ndarray, fps: int, every: int | None) -> np.ndarray:
     """The recorded points drawn: every `every`-th (default: as many as play the run in real
-    time at `fps`), and the last."""
-    t = r.time
+    time at `fps`), and the last; t: the recorded times."""
     if every is None:
         step = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
         every = max(1, round(1.0 / (fps * step)))
@@ -235,7 +216,7 @@ def _draw(art, p, q, qd, t):
 
 
 def animate_run(
-    r,
+    data,
     out,
     plant: str | None = None,
     magnify: float = MAGNIFY,
@@ -243,12 +224,12 @@ def animate_run(
     every: int | None = None,
     title: str = "IFSM",
 ) -> Path:
-    """Write the animation of the recording `r` (a cosim.Result or a Recording with NEEDED)
-    to `out` (.gif or .mp4); the plant's parameters from the FMU `plant` (default:
-    spacerobot.plant_fmu()). Returns the path."""
+    """Write the animation of the recording `data` ({name: array} with NEEDED: a
+    cosim.Result's `.data`, or `read_csv`'s) to `out` (.gif or .mp4); the plant's parameters
+    from the FMU `plant` (default: spacerobot.plant_fmu()). Returns the path."""
     import matplotlib.pyplot as plt
 
-    missing = missing_columns(list(getattr(r, "data", {})))
+    missing = missing_columns(data)
     if missing:
         raise ValueError(f"the recording lacks {', '.join(missing)}, which the animation needs")
     if not (magnify > 0 and math.isfinite(magnify)) or fps < 1:
@@ -256,15 +237,15 @@ def animate_run(
     out = Path(out)
     writer = writer_for(out, fps)
     p = plant_parameters(plant or plant_fmu())
-    ks = frame_indices(r, fps, every)
-    poses = [pose(p, configuration(r, k, magnify)) for k in ks]
-    wanted = [pose(p, desired(r, k)) for k in ks]
+    ks = frame_indices(data["time"], fps, every)
+    poses = [pose(p, configuration(data, k, magnify)) for k in ks]
+    wanted = [pose(p, desired(data, k)) for k in ks]
     fig, art = _figure(p, poses + wanted, title, magnify)
     out.parent.mkdir(parents=True, exist_ok=True)
     try:
         with writer.saving(fig, str(out), DPI):  # the MovieWriter protocol: one grab_frame per frame
             for j, k in enumerate(ks):
-                _draw(art, p, poses[j], wanted[j], float(r.time[k]))
+                _draw(art, p, poses[j], wanted[j], float(data["time"][k]))
                 writer.grab_frame()
     finally:
         plt.close(fig)
@@ -299,10 +280,10 @@ def main(argv=None):
     start = time.perf_counter()
     try:
         if args.csv:
-            r, title = read_csv(args.csv), Path(args.csv).name
+            data, title = read_csv(args.csv), Path(args.csv).name
         else:
-            r, title = run_ifsm(plant, fmu_argument(p, args.controller, controller_fmu), args.stop), "IFSM"
-        out = animate_run(r, args.out, plant, args.magnify, args.fps, args.every, title)
+            data, title = run_ifsm(plant, fmu_argument(p, args.controller, controller_fmu), args.stop).data, "IFSM"
+        out = animate_run(data, args.out, plant, args.magnify, args.fps, args.every, title)
     except (OSError, ValueError) as e:
         p.error(str(e))
     print(f"wrote {out} ({out.stat().st_size / 1e6:.2f} MB) in {time.perf_counter() - start:.1f} s")

@@ -92,7 +92,7 @@ def draw(R, out: Path, plant: str) -> tuple[list[Path], float, float]:
     t0 = time.perf_counter()
     paths = figures(R, out)
     t1 = time.perf_counter()
-    paths.append(animate_run(R["IFSM"], out / ANIMATION, plant=plant))
+    paths.append(animate_run(R["IFSM"].data, out / ANIMATION, plant=plant))
     return paths, t1 - t0, time.perf_counter() - t1
 
 
