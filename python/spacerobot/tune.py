@@ -8,11 +8,11 @@ Each candidate (a set of controller parameters) is scored by closed loops of the
 (IFSM, 10 s at 1 ms, the paper's scenario of Sec. 5, through spacerobot.cosim):
 
 - the **paper's scenario** with the controller's nominal model equal to the plant:
-  tracking = max |e_i| on 5.6-10 s (spacerobot.reproduce's LATE), and the peaks over
+  tracking = max |e_i| on 5.6-10 s (spacerobot.scoring's LATE), and the peaks over
   0-10 s of |q_b|, |sigma_k|, |delta_kj| and of the torques;
 - **robustness** = the share of a fixed set of `--draws` nominal models that track
   (|e_i| < 0.0199 rad on 5.6-10 s): the lengths within +-2 %, the other 11 nominal_*
-  parameters within +-20 % (spacerobot.sweep's draws, the same for every candidate).
+  parameters within +-20 % (spacerobot.sampling's draws, the same for every candidate).
 
 optuna's multi-objective TPE sampler maximises robustness and minimises tracking and
 |q_b|, under the paper's bounds as constraints (tracking < 0.0199 rad, max |q_b| <=
@@ -39,14 +39,11 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from spacerobot import sweep  # noqa: E402
-from spacerobot.reproduce import THRESHOLD  # noqa: E402
+import spacerobot
+from spacerobot import runner, sampling, scoring
+from spacerobot.scoring import LATE, THRESHOLD
 
 Q_B_BOUND = 0.015  # m: the paper's base-vibration bound for IFSM (Sec. 5)
 FAILED = 1.0  # rad, m: the score of a run that did not reach 10 s
@@ -103,18 +100,19 @@ def suggest(trial, space=SPACE) -> dict[str, float]:
 
 def draws(n: int, seed: int, controller: str) -> list[dict]:
     """The fixed nominal models of the robustness score (no disturbance)."""
-    return sweep.draw_cases(n, seed, controller=controller, d_max=0.0)
+    return sampling.draw_cases(n, seed, controller=controller, d_max=0.0)
 
 
 def paper_case(controller: str) -> dict:
     """The paper's scenario: the nominal model is the plant."""
-    case = {"index": -1, "seed": -1, **sweep.nominal_parameters(controller), "d_shape": "constant"}
-    case.update({f"{n}_amp": 0.0 for n in sweep.D_INPUTS})
+    case = {"index": -1, "seed": -1, **sampling.nominal_parameters(controller), "d_shape": "constant"}
+    case.update({f"{n}_amp": 0.0 for n in sampling.D_INPUTS})
     return case
 
 
 def tracks(row) -> bool:
-    return row["status"] == "ok" and row["late_e"] < THRESHOLD
+    """A sweep row's run reached the stop time and tracks (scoring.tracks on its late error)."""
+    return row["status"] == "ok" and scoring.tracks([row["late_e"]])
 
 
 def score(paper: dict, robust: list[dict]) -> dict:
@@ -133,7 +131,7 @@ def score(paper: dict, robust: list[dict]) -> dict:
         "robustness": sum(tracks(r) for r in robust) / len(robust) if robust else 0.0,
         "paper_status": paper["status"],
     }
-    s["feasible"] = bool(ok and s["tracking"] < THRESHOLD and s["max_q_b"] <= Q_B_BOUND)
+    s["feasible"] = bool(ok and scoring.tracks([s["tracking"]]) and s["max_q_b"] <= Q_B_BOUND)
     return s
 
 
@@ -147,8 +145,8 @@ def tune(
     candidates: int,
     n_draws: int,
     seed: int = 0,
-    plant: str = sweep.PLANT,
-    controller: str = sweep.CONTROLLER,
+    plant: str | None = None,
+    controller: str | None = None,
     scheduler: str | None = None,
     n_workers: int | None = None,
     batch: int | None = None,
@@ -157,7 +155,8 @@ def tune(
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    plant, controller = str(Path(plant).resolve()), str(Path(controller).resolve())
+    plant = str(Path(plant or spacerobot.plant_fmu()).resolve())
+    controller = str(Path(controller or spacerobot.controller_fmu()).resolve())
     base = defaults(controller)
     paper = paper_case(controller)
     nominal = draws(n_draws, seed, controller)
@@ -167,14 +166,14 @@ def tune(
     rows = []
     t0 = time.perf_counter()
     bar = _progress_bar(candidates * (1 + n_draws)) if progress else None
-    with sweep.connect(scheduler, n_workers) as client:
+    with runner.connect(scheduler, n_workers) as client:
         client.wait_for_workers(1, timeout=60)
         workers = len(client.scheduler_info()["workers"])
         size = batch or 2 * workers
 
         def submit(case, params):
             return client.submit(
-                sweep.task, "run_case", plant, controller, case, sweep.STOP, sweep.STEP, settings=params, pure=False
+                runner.task, "run_case", plant, controller, case, runner.STOP, runner.STEP, settings=params, pure=False
             )
 
         while len(rows) < candidates:
@@ -193,8 +192,8 @@ def tune(
         "wall": time.perf_counter() - t0,
         "workers": workers,
         "scheduler": scheduler or f"LocalCluster({workers} workers)",
-        "length_spread": sweep.LENGTH_SPREAD,
-        "spread": sweep.SPREAD,
+        "length_spread": sampling.LENGTH_SPREAD,
+        "spread": sampling.SPREAD,
     }
     return TuneResult(rows, info)
 
@@ -260,13 +259,19 @@ def write_csv(rows, path):
 
 
 def plot(rows, path):
+    """pareto.png: tracking vs vibration vs robustness, the feasible candidates and the front marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
     x = {k: np.array([r[k] for r in rows], dtype=float) for k in ("tracking", "max_q_b", "robustness")}
     feasible = np.array([r["feasible"] for r in rows])
     front = np.array([r["pareto"] for r in rows])
     first = np.array([r["candidate"] == 0 for r in rows])
     pairs = [("tracking", "max_q_b"), ("tracking", "robustness"), ("max_q_b", "robustness")]
     labels = {
-        "tracking": "tracking: max |e_i|, 5.6–10 s [rad]",
+        "tracking": f"tracking: max |e_i|, {LATE:g}–10 s [rad]",
         "max_q_b": "vibration: max |q_b| [m]",
         "robustness": "robustness: share of draws that track",
     }
@@ -306,7 +311,7 @@ def summary_markdown(result: TuneResult, command: str) -> str:
         f"nominal_* ±{info['spread'] * 100:g} %, seed {info['seed']}); {info['runs']} closed loops of 10 s in "
         f"{info['wall']:.1f} s on {info['scheduler']}.",
         "",
-        f"{len(feasible)} candidates meet the paper's bounds (tracking < {THRESHOLD} rad after 5.6 s, "
+        f"{len(feasible)} candidates meet the paper's bounds (tracking < {THRESHOLD} rad after {LATE:g} s, "
         f"max |q_b| ≤ {Q_B_BOUND} m).",
         "",
         "| candidate | robustness | tracking [rad] | max abs q_b [m] | max abs σ [rad] | max abs δ [m] | "
@@ -350,12 +355,14 @@ def main(argv=None):
     )
     p.add_argument("--n-workers", type=int, help="LocalCluster worker processes (default: the number of cores)")
     p.add_argument("--batch", type=int, help="candidates asked at a time (default: 2 per worker)")
-    p.add_argument("--plant", default=sweep.PLANT)
-    p.add_argument("--controller", default=sweep.CONTROLLER)
+    p.add_argument("--plant", help=f"the plant FMU ({spacerobot.FMU_HELP})")
+    p.add_argument("--controller", help=f"the controller FMU ({spacerobot.FMU_HELP})")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
     if args.candidates < 1 or args.draws < 1 or args.seed < 0:
         p.error("--candidates and --draws must be >= 1, --seed >= 0")
+    args.plant = spacerobot.fmu_argument(p, args.plant, spacerobot.plant_fmu)
+    args.controller = spacerobot.fmu_argument(p, args.controller, spacerobot.controller_fmu)
     command = "spacerobot-tune " + " ".join(argv if argv is not None else sys.argv[1:])
     result = tune(
         args.candidates,
