@@ -13,7 +13,9 @@ BIN = ROOT / "target" / "release" / "flexrobot-care"
 @pytest.fixture(scope="module")
 def care():
     subprocess.run(
-        ["cargo", "build", "--release", "--quiet", "-p", "spacerobot-study", "--bin", "flexrobot-care"], cwd=ROOT, check=True
+        ["cargo", "build", "--release", "--quiet", "-p", "spacerobot-study", "--bin", "flexrobot-care"],
+        cwd=ROOT,
+        check=True,
     )
     return str(BIN)
 

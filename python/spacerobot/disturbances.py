@@ -1,30 +1,28 @@
 """The disturbance torques d0, d1, d2 fed to the plant, one function per shape.
 
-Each returns what `spacerobot.cosim.Master.run(disturbance=...)` takes: t -> the values of
-the plant inputs d0, d1, d2, held over a communication step. The paper's disturbance
-d = diag(5, 5, 5) (Sec. 5) is read as a constant 5 N.m on each input, and 5 sin(t) N.m is
-the check of that reading.
+Each returns a data signal (spacerobot.signals) that `spacerobot.cosim.Master.run(disturbance=...)`
+takes: the values of the plant inputs d0, d1, d2, held over a communication step, which
+the native engine evaluates itself. The paper's disturbance d = diag(5, 5, 5) (Sec. 5) is
+read as a constant 5 N.m on each input, and 5 sin(t) N.m is the check of that reading.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
-from spacerobot.cosim import constant
+from spacerobot.signals import Constant, Sine, constant, sine
 
 #: The shapes `disturbance` knows.
 SHAPES = ("constant", "sine")
 
 
-def sine_disturbance(amplitudes: Sequence[float]) -> Callable[[float], tuple[float, ...]]:
-    """t -> (a0 sin t, a1 sin t, ...), with math.sin (the results in docs/ were computed with it)."""
-    amps = tuple(float(a) for a in amplitudes)
-    return lambda t: tuple(a * math.sin(t) for a in amps)
+def sine_disturbance(amplitudes: Sequence[float]) -> Sine:
+    """(a0 sin t, a1 sin t, ...)."""
+    return sine(amplitudes)
 
 
-def disturbance(shape: str, amplitudes: Sequence[float]) -> Callable[[float], tuple[float, ...]]:
-    """The disturbance of `shape` ("constant": cosim.constant, "sine": sine_disturbance)."""
+def disturbance(shape: str, amplitudes: Sequence[float]) -> Constant | Sine:
+    """The disturbance of `shape` ("constant" or "sine")."""
     if shape == "constant":
         return constant(amplitudes)
     if shape == "sine":
