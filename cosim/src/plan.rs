@@ -17,6 +17,9 @@ pub(crate) struct Link {
     pub positions: Vec<usize>,
     pub vrs: Vec<u32>,
     pub values: Vec<f64>,
+    /// The positions as one range, when they are consecutive (the usual case: the values
+    /// are then set straight from the read buffer).
+    pub run: Option<std::ops::Range<usize>>,
 }
 
 /// A wire of a type other than Real, exchanged one value at a time.
@@ -121,7 +124,14 @@ impl Plan {
                     positions: vec![position],
                     vrs: vec![vr],
                     values: vec![0.0],
+                    run: None,
                 }),
+            }
+        }
+        for l in &mut links {
+            let first = l.positions[0];
+            if l.positions.iter().enumerate().all(|(i, &p)| p == first + i) {
+                l.run = Some(first..first + l.positions.len());
             }
         }
         let mut source = |m: usize, v: usize| {

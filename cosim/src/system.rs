@@ -102,8 +102,9 @@ pub struct RunResult {
     pub outcome: Outcome,
     /// The communication steps completed.
     pub steps: usize,
-    /// Per member, the time spent inside its FMI calls, but the exchange's get and set
-    /// calls (not timed: a clock read costs as much as one of them).
+    /// Per member, the time spent inside its FMI calls but the exchange's set calls (not
+    /// timed: a clock read costs as much as one of them); zero unless
+    /// [`System::set_timing`].
     pub fmu_time: Vec<Duration>,
     /// Every log line of the run, in order.
     pub log: Vec<LogLine>,
@@ -157,6 +158,7 @@ pub struct System {
     coupling: Coupling,
     sink: Arc<LogSink>,
     active: Option<Active>,
+    timing: bool,
 }
 
 /// A system between `init` and the end of its run.
@@ -227,6 +229,7 @@ impl System {
             coupling: Coupling::GaussSeidel { first: 0 },
             sink: Arc::default(),
             active: None,
+            timing: false,
         })
     }
 
@@ -239,6 +242,13 @@ impl System {
         }
         self.coupling = coupling;
         Ok(())
+    }
+
+    /// Whether runs measure the time spent inside each member's calls
+    /// ([`RunResult::fmu_time`]; off by default: a clock read costs about as much as a
+    /// cheap FMI call).
+    pub fn set_timing(&mut self, on: bool) {
+        self.timing = on;
     }
 
     /// The wiring.
@@ -625,6 +635,9 @@ impl System {
         m: usize,
         f: impl FnOnce(&mut Slave) -> Result<T, CallError>,
     ) -> Result<Option<T>, Stop> {
+        if !self.timing {
+            return self.quick(m, f);
+        }
         let t0 = Instant::now();
         let r = self.quick(m, f);
         self.members[m].elapsed += t0.elapsed();
@@ -638,7 +651,7 @@ impl System {
         f: impl FnOnce(&mut Slave) -> Result<T, CallError>,
     ) -> Result<Option<T>, Stop> {
         let member = &mut self.members[m];
-        let slave = member.slave.as_mut().ok_or(Stop::Instantiate {
+        let slave = member.slave.as_mut().ok_or_else(|| Stop::Instantiate {
             member: m,
             message: format!("{} is not instantiated", member.name),
         })?;
@@ -706,41 +719,48 @@ impl System {
     }
 
     fn feed(&mut self, m: usize, t: f64) -> Result<(), Stop> {
-        let mut feeds = std::mem::take(&mut self.active().plan.feeds);
-        let mut result = Ok(());
-        for f in feeds.iter_mut().filter(|f| f.member == m) {
+        let plan = &mut self.active.as_mut().expect("a run is active").plan;
+        if plan.feeds.is_empty() {
+            return Ok(());
+        }
+        for f in plan.feeds.iter_mut().filter(|f| f.member == m) {
             if let Err(message) = f.signal.eval(t, &mut f.values) {
-                result = Err(Stop::Check(Box::new(Outcome::of_check(
+                return Err(Stop::Check(Box::new(Outcome::of_check(
                     Status::Error,
                     t,
                     &self.members[m].name,
                     "signal",
                     format!("a signal failed: {message}"),
                 ))));
-                break;
             }
-            let (vrs, values) = (&f.vrs, &f.values);
-            if let Err(s) = self.quick(m, |s| s.set_real(vrs, values)) {
-                result = Err(s);
-                break;
-            }
+            let slave = self.members[m].slave.as_mut().expect("instantiated");
+            exchanged(m, slave.set_real(&f.vrs, &f.values))?;
         }
-        self.active().plan.feeds = feeds;
-        result
+        Ok(())
     }
 
     fn read(&mut self, m: usize, t: f64, check: bool) -> Result<(), Stop> {
         let plan = &mut self.active.as_mut().expect("a run is active").plan;
         let (vrs, values) = (&plan.read_vrs[m], &mut plan.read_values[m]);
         if !vrs.is_empty() {
-            let slave = self.members[m].slave.as_mut().expect("instantiated");
-            match slave.get_real(vrs, values) {
-                Err(CallError::Status { status, .. }) if status == WARNING => {}
-                Err(error) => return Err(Stop::Call { member: m, error }),
-                Ok(()) => {}
+            let member = &mut self.members[m];
+            let slave = member.slave.as_mut().expect("instantiated");
+            if self.timing {
+                // Timed: a controller computes its outputs here (direct feedthrough).
+                let t0 = Instant::now();
+                let r = slave.get_real(vrs, values);
+                member.elapsed += t0.elapsed();
+                exchanged(m, r)?;
+            } else {
+                exchanged(m, slave.get_real(vrs, values))?;
             }
         }
-        if check && let Some(i) = values.iter().position(|x| !x.is_finite()) {
+        // x · 0 is NaN exactly for a NaN or an infinity: one branch for the whole buffer.
+        let all_finite = values.iter().fold(0.0, |acc, x| acc + x * 0.0) == 0.0;
+        if check
+            && !all_finite
+            && let Some(i) = values.iter().position(|x| !x.is_finite())
+        {
             let bad: Vec<&str> = values
                 .iter()
                 .zip(&plan.read_names[m])
@@ -760,24 +780,25 @@ impl System {
     }
 
     fn send(&mut self, m: usize) -> Result<(), Stop> {
-        let mut links = std::mem::take(&mut self.active().plan.links);
-        let mut result = Ok(());
-        for l in links.iter_mut().filter(|l| l.from == m) {
-            let read = &self.active.as_ref().expect("active").plan.read_values[m];
-            for (v, &p) in l.values.iter_mut().zip(&l.positions) {
-                *v = read[p];
-            }
-            let (vrs, values) = (&l.vrs, &l.values);
-            if let Err(s) = self.quick(l.to, |s| s.set_real(vrs, values)) {
-                result = Err(s);
-                break;
-            }
+        let plan = &mut self.active.as_mut().expect("a run is active").plan;
+        let read = &plan.read_values[m];
+        for l in plan.links.iter_mut().filter(|l| l.from == m) {
+            let values = match &l.run {
+                Some(run) => &read[run.clone()],
+                None => {
+                    for (v, &p) in l.values.iter_mut().zip(&l.positions) {
+                        *v = read[p];
+                    }
+                    &l.values
+                }
+            };
+            let slave = self.members[l.to].slave.as_mut().expect("instantiated");
+            exchanged(l.to, slave.set_real(&l.vrs, values))?;
         }
-        self.active().plan.links = links;
-        result?;
-        let others: Vec<_> = self
-            .active()
-            .plan
+        if plan.others.is_empty() {
+            return Ok(());
+        }
+        let others: Vec<_> = plan
             .others
             .iter()
             .filter(|w| w.from == m)
@@ -788,12 +809,12 @@ impl System {
                 self.variable(m, output).clone(),
                 self.variable(to, input).clone(),
             );
-            let Some(v) = self.call(m, |s| value::get(s, &out))? else {
+            let Some(v) = self.quick(m, |s| value::get(s, &out))? else {
                 continue;
             };
             let typed = value::typed(&self.members[to].name, &inp, &v)
                 .map_err(|e| Stop::Usage(Box::new(e)))?;
-            self.call(to, |s| value::put(s, inp.vr, &typed))?;
+            self.quick(to, |s| value::put(s, inp.vr, &typed))?;
         }
         Ok(())
     }
@@ -938,6 +959,15 @@ pub struct SavedState {
 
 const WARNING: fmi2_export::fmi_sys::fmi2::fmi2Status =
     fmi2_export::fmi_sys::fmi2::fmi2Status_fmi2Warning;
+
+/// The result of member `m`'s exchange call: a warning is not a failure.
+fn exchanged(m: usize, r: Result<(), CallError>) -> Result<(), Stop> {
+    match r {
+        Err(CallError::Status { status, .. }) if status == WARNING => Ok(()),
+        Err(error) => Err(Stop::Call { member: m, error }),
+        Ok(()) => Ok(()),
+    }
+}
 
 fn call_error(sink: &LogSink, member: &Member, source: CallError) -> EngineError {
     EngineError::Call {

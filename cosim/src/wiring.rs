@@ -97,6 +97,31 @@ impl Wiring {
     }
 }
 
+impl Wiring {
+    /// The value references of the Real wires from member `from` to member `to`: the
+    /// outputs of `from` and, in the same order, the inputs of `to` they feed.
+    pub fn real_value_references(
+        &self,
+        descriptions: &[&Description],
+        from: usize,
+        to: usize,
+    ) -> (Vec<u32>, Vec<u32>) {
+        self.wires
+            .iter()
+            .filter(|w| w.from == from && w.to == to)
+            .filter(|w| {
+                descriptions[from].variables[w.output].kind == crate::description::Type::Real
+            })
+            .map(|w| {
+                (
+                    descriptions[from].variables[w.output].vr,
+                    descriptions[to].variables[w.input].vr,
+                )
+            })
+            .unzip()
+    }
+}
+
 fn input_named(d: &Description, name: &str) -> Option<usize> {
     d.variables
         .iter()

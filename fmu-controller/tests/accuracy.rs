@@ -6,45 +6,35 @@
 #[path = "native_master/mod.rs"]
 mod native_master;
 
-use fmi2_export::importer::Wires;
-use native_master::{STEP, closed_loop, libraries};
+use native_master::{STEP, closed_loop};
 
 #[test]
 fn default_tolerance_loop_matches_a_tolerance_1e_12_loop() {
-    let libs = libraries();
-    let mut default = closed_loop(&libs, None, &[]);
-    let mut tight = closed_loop(&libs, Some(1e-12), &[]);
-    // The measured state: the plant outputs the controller reads.
-    let states = Wires::by_name(
-        fmu_plant::variables::info(),
-        fmu_controller::variables::info(),
-    )
-    .from;
-    let (mut a, mut b) = (vec![0.0; states.len()], vec![0.0; states.len()]);
+    let mut default = closed_loop(None);
+    let mut tight = closed_loop(Some(1e-12));
     // Worst difference over the coordinates of D (q_b, q0..q2, δ) and the motor rotors.
-    let info = fmu_plant::variables::info();
-    let [motors_from, rates_from] = ["qm1", "q_b_dot"].map(|n| info.vr(n).expect("a plant state"));
-    let (mut x, mut motors) = (0.0f64, 0.0f64);
-    for k in 0..10_000 {
-        default.step(k as f64 * STEP, STEP).unwrap();
-        tight.step(k as f64 * STEP, STEP).unwrap();
-        default.plant.get_real(&states, &mut a).unwrap();
-        tight.plant.get_real(&states, &mut b).unwrap();
-        for ((&r, a), b) in states.iter().zip(&a).zip(&b) {
-            let worst = if r < motors_from {
-                &mut x
-            } else if r < rates_from {
-                &mut motors
-            } else {
-                continue;
-            };
-            *worst = worst.max((a - b).abs());
+    let coordinates = [
+        "q_b", "q0", "q1", "q2", "delta11", "delta12", "delta21", "delta22",
+    ];
+    let motors = ["qm1", "qm2"];
+    let (mut x, mut m) = (0.0f64, 0.0f64);
+    let worst = |names: &[&str], w: &mut f64, a: &mut cosim::System, b: &mut cosim::System| {
+        for n in names {
+            let name = format!("plant.{n}");
+            let (va, vb) = (a.get(&name).unwrap(), b.get(&name).unwrap());
+            *w = w.max((va.as_f64().unwrap() - vb.as_f64().unwrap()).abs());
         }
+    };
+    for _ in 0..10_000 {
+        default.step(STEP).unwrap();
+        tight.step(STEP).unwrap();
+        worst(&coordinates, &mut x, &mut default, &mut tight);
+        worst(&motors, &mut m, &mut default, &mut tight);
     }
     println!(
         "10 s IFSM loop, max |default - tolerance 1e-12|: q_b, q0..q2, delta {x:.2e}; \
-         qm1, qm2 {motors:.2e}"
+         qm1, qm2 {m:.2e}"
     );
-    assert!(x.max(motors) <= 1e-6, "{x:e}, {motors:e}");
+    assert!(x.max(m) <= 1e-6, "{x:e}, {m:e}");
     assert!(x > 0.0, "the two loops must integrate differently");
 }

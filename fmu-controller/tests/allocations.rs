@@ -8,10 +8,9 @@
 //! code of the shared objects, C arguments and all, with the allocator counting. It counts
 //! per thread, so the test harness's own threads do not interfere.
 
+use cosim::Description;
+use cosim::wiring::Wiring;
 use fmi2_export::Model;
-use fmi2_export::importer::Wires;
-#[path = "native_master/mod.rs"]
-mod native_master;
 
 use fmi2_export::abi;
 use fmi2_export::fmi_sys::fmi2::{
@@ -141,16 +140,26 @@ fn do_step_allocates_nothing_in_the_closed_loop_and_in_free_vibration() {
     let plant = Instance::<Plant>::new(&[]);
     let ctl = Instance::<IfsmController>::new(&[]);
     let (pi, ci) = (Plant::info(), IfsmController::info());
-    let (p2c, c2p) = (Wires::by_name(pi, ci), Wires::by_name(ci, pi));
-    let (mut y, mut u) = (vec![0.0; p2c.from.len()], vec![0.0; c2p.from.len()]);
+    // Wired by the engine's rule (equal names), from the tables' model descriptions.
+    let describe = |info| {
+        Description::parse(&model_description::model_description_xml(info).unwrap()).unwrap()
+    };
+    let (dp, dc) = (describe(pi), describe(ci));
+    let descriptions = [&dp, &dc];
+    let wiring = Wiring::by_name(&["plant", "controller"], &descriptions);
+    let (p2c, c2p) = (
+        wiring.real_value_references(&descriptions, 0, 1),
+        wiring.real_value_references(&descriptions, 1, 0),
+    );
+    let (mut y, mut u) = (vec![0.0; p2c.0.len()], vec![0.0; c2p.0.len()]);
     let (mut in_steps, mut in_exchange) = (0, 0);
     for i in 0..2100 {
         let t = i as f64 * H;
         let exchange = allocations(|| {
-            plant.get(&p2c.from, &mut y);
-            ctl.set(&p2c.to, &y);
-            ctl.get(&c2p.from, &mut u);
-            plant.set(&c2p.to, &u);
+            plant.get(&p2c.0, &mut y);
+            ctl.set(&p2c.1, &y);
+            ctl.get(&c2p.0, &mut u);
+            plant.set(&c2p.1, &u);
         });
         let steps = allocations(|| {
             plant.step(t, H);

@@ -1,6 +1,6 @@
 //! Instruction budgets per 1 ms communication step, counted by valgrind's callgrind
 //! (repeatable to a few instructions, unlike time on a shared machine), for the native
-//! master of `native_master` through the C ABI of the built shared objects:
+//! co-simulation engine (`native_master`: `cosim` on the built shared objects):
 //!
 //! - the closed loop (plant + IFSM controller, every FMI call of a step);
 //! - the plant alone in free vibration with link B1 bent.
@@ -16,7 +16,7 @@
 #[path = "native_master/mod.rs"]
 mod native_master;
 
-use native_master::{STEP, closed_loop, free_vibration, libraries};
+use native_master::{STEP, closed_loop, free_vibration};
 use std::process::Command;
 
 /// Instructions per closed-loop step (issue goal: ≤ 30,000).
@@ -82,13 +82,12 @@ fn callgrind_child() {
     let spec = std::env::var(CHILD).expect("set by the instruction-budget tests");
     let (scenario, steps) = spec.split_once(':').expect("scenario:steps");
     let steps: usize = steps.parse().expect("a step count");
-    let libs = libraries();
     match scenario {
         "closed" => {
-            let mut l = closed_loop(&libs, None, &[]);
-            (0..steps).for_each(|k| l.step(k as f64 * STEP, STEP).unwrap());
+            let mut l = closed_loop(None);
+            (0..steps).for_each(|_| l.step(STEP).unwrap());
         }
-        "plant" => free_vibration(&libs.0, steps),
+        "plant" => free_vibration(steps),
         _ => panic!("unknown scenario {scenario}"),
     }
 }

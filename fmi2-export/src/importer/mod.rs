@@ -13,7 +13,6 @@ mod log;
 pub use log::{LogLine, LogSink, status_name};
 
 use crate::fmi_sys::fmi2::{self as f, Fmi2Binding, fmi2Component, fmi2FMUstate, fmi2Status};
-use model_description::{Causality, Kind, ModelInfo};
 use std::ffi::{CStr, CString, c_char};
 use std::path::Path;
 use std::ptr;
@@ -561,93 +560,4 @@ impl Drop for Slave {
         // SAFETY: `self.c` is live and freed exactly once; the sink outlives the call.
         unsafe { self.lib.binding.fmi2FreeInstance(self.c) }
     }
-}
-
-/// Value references wired from one FMU's outputs to another's inputs of the same name.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct Wires {
-    /// Output value references of the source FMU.
-    pub from: Vec<u32>,
-    /// The input value references they feed, in the same order.
-    pub to: Vec<u32>,
-}
-
-impl Wires {
-    /// Every Real output of `from` that is an input of `to` by name.
-    pub fn by_name(from: &ModelInfo, to: &ModelInfo) -> Self {
-        let (from_vr, to_vr) = from
-            .variables
-            .iter()
-            .filter(|v| v.causality == Causality::Output && matches!(v.kind, Kind::Real { .. }))
-            .filter_map(|o| {
-                to.variables
-                    .iter()
-                    .find(|i| i.causality == Causality::Input && i.name == o.name)
-                    .map(|i| (o.vr, i.vr))
-            })
-            .unzip();
-        Self {
-            from: from_vr,
-            to: to_vr,
-        }
-    }
-}
-
-/// A plant and a controller wired by name and stepped as our reference master does
-/// (`python/spacerobot/cosim.py`): at each communication point, plant outputs → controller
-/// inputs, controller outputs (direct feedthrough) → plant inputs, then both step.
-pub struct ClosedLoop {
-    /// The plant instance.
-    pub plant: Slave,
-    /// The controller instance.
-    pub controller: Slave,
-    to_controller: Wires,
-    to_plant: Wires,
-    buffer: Vec<f64>,
-}
-
-impl ClosedLoop {
-    /// Wires two initialised instances by the names in their variable tables.
-    pub fn new(plant: (Slave, &ModelInfo), controller: (Slave, &ModelInfo)) -> Self {
-        let to_controller = Wires::by_name(plant.1, controller.1);
-        let to_plant = Wires::by_name(controller.1, plant.1);
-        let n = to_controller.from.len().max(to_plant.from.len());
-        Self {
-            plant: plant.0,
-            controller: controller.0,
-            to_controller,
-            to_plant,
-            buffer: vec![0.0; n],
-        }
-    }
-
-    /// One communication step over [t, t + h].
-    pub fn step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
-        copy(
-            &mut self.plant,
-            &mut self.controller,
-            &self.to_controller,
-            &mut self.buffer,
-        )?;
-        copy(
-            &mut self.controller,
-            &mut self.plant,
-            &self.to_plant,
-            &mut self.buffer,
-        )?;
-        self.plant.do_step(t, h)?;
-        self.controller.do_step(t, h)
-    }
-}
-
-/// `wires.from` of `source` into `wires.to` of `target`.
-fn copy(
-    source: &mut Slave,
-    target: &mut Slave,
-    wires: &Wires,
-    buffer: &mut [f64],
-) -> Result<(), CallError> {
-    let values = &mut buffer[..wires.from.len()];
-    source.get_real(&wires.from, values)?;
-    target.set_real(&wires.to, values)
 }

@@ -258,6 +258,8 @@ impl PySystem {
                 System::new(opened)
             })
             .map_err(to_py)?;
+        let mut system = system;
+        system.set_timing(true); // Result.fmu_time
         Ok(Self {
             system: std::sync::Mutex::new(system),
             states: HashMap::new(),
