@@ -172,6 +172,33 @@ impl Fmu {
     }
 }
 
+/// The model description of a `.fmu` file (or an unpacked FMU folder), without
+/// unpacking or loading anything else.
+pub fn read_description(path: &Path) -> Result<Description, EngineError> {
+    let io = |source| EngineError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let xml = if path.is_dir() {
+        std::fs::read_to_string(path.join("modelDescription.xml")).map_err(io)?
+    } else {
+        let zip_error = |source| EngineError::Zip {
+            path: path.display().to_string(),
+            source,
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        let mut archive = zip::ZipArchive::new(file).map_err(zip_error)?;
+        let mut entry = archive.by_name("modelDescription.xml").map_err(zip_error)?;
+        let mut xml = String::new();
+        std::io::Read::read_to_string(&mut entry, &mut xml).map_err(io)?;
+        xml
+    };
+    Description::parse(&xml).map_err(|source| EngineError::Description {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
 /// The `file://` URI of an absolute path (RFC 8089), bytes outside the unreserved set and
 /// `/` percent-encoded.
 pub fn file_uri(path: &Path) -> String {

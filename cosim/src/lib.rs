@@ -19,6 +19,7 @@ pub mod description;
 pub mod error;
 pub mod outcome;
 mod plan;
+pub mod sampling;
 pub mod signal;
 pub mod system;
 pub mod value;

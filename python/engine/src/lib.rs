@@ -518,9 +518,103 @@ fn named_in(text: &str, names: Vec<String>) -> Option<String> {
     cosim::outcome::named_in(text, &names)
 }
 
+/// Seeded draws of an FMU's parameters (`cosim::sampling`): one seed, the same draws in
+/// Rust and in Python.
+#[pyclass(module = "spacerobot._engine", name = "Sampler", frozen)]
+struct PySampler {
+    sampler: cosim::sampling::Sampler,
+}
+
+#[pymethods]
+impl PySampler {
+    /// `Sampler(fmu, prefix, spread, unit_spreads={unit: spread})`: the Real parameters of
+    /// the FMU named `prefix*`, each drawn within ±spread (±the spread of its unit).
+    #[new]
+    #[pyo3(signature = (fmu, prefix, spread, unit_spreads=HashMap::new()))]
+    fn new(
+        fmu: PathBuf,
+        prefix: &str,
+        spread: f64,
+        unit_spreads: HashMap<String, f64>,
+    ) -> PyResult<Self> {
+        let d = cosim::archive::read_description(&fmu).map_err(to_py)?;
+        let mut units: Vec<(String, f64)> = unit_spreads.into_iter().collect();
+        units.sort_by(|a, b| a.0.cmp(&b.0));
+        let sampler = cosim::sampling::Sampler::new(&d, prefix, spread, &units).map_err(to_py)?;
+        Ok(Self { sampler })
+    }
+
+    /// `[(name, start, spread)]` in the order they are drawn.
+    #[getter]
+    fn parameters(&self) -> Vec<(String, f64, f64)> {
+        self.sampler
+            .parameters()
+            .iter()
+            .map(|p| (p.name.clone(), p.start, p.spread))
+            .collect()
+    }
+
+    /// Draw `index` of `seed`: `({name: value}, [extra uniforms in [0, 1)])`.
+    #[pyo3(signature = (seed, index, extra=0))]
+    fn draw(&self, seed: u64, index: u64, extra: usize) -> (Vec<(String, f64)>, Vec<f64>) {
+        let d = self.sampler.draw(seed, index, extra);
+        (d.values, d.extra)
+    }
+}
+
+/// The scores of `spacerobot-scores` (see `spacerobot.scoring`).
+mod scores {
+    use numpy::PyReadonlyArray1;
+    use pyo3::prelude::*;
+
+    fn slice<'a>(a: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
+        a.as_slice()
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))
+    }
+
+    /// max |x| over t >= after (all with None); NaN if there is no sample or one is NaN.
+    #[pyfunction]
+    #[pyo3(signature = (t, x, after=None))]
+    pub fn peak(
+        t: PyReadonlyArray1<'_, f64>,
+        x: PyReadonlyArray1<'_, f64>,
+        after: Option<f64>,
+    ) -> PyResult<f64> {
+        Ok(spacerobot_scores::peak(slice(&t)?, slice(&x)?, after))
+    }
+
+    /// The first time after which |e| stays below threshold (None if it never settles).
+    #[pyfunction]
+    pub fn convergence_time(
+        t: PyReadonlyArray1<'_, f64>,
+        e: PyReadonlyArray1<'_, f64>,
+        threshold: f64,
+    ) -> PyResult<Option<f64>> {
+        Ok(spacerobot_scores::convergence_time(
+            slice(&t)?,
+            slice(&e)?,
+            threshold,
+        ))
+    }
+
+    /// Every late error below threshold (a missing or NaN one is not).
+    #[pyfunction]
+    pub fn tracks(late_errors: Vec<Option<f64>>, threshold: f64) -> bool {
+        spacerobot_scores::tracks(&late_errors, threshold)
+    }
+}
+
 #[pymodule]
 fn _engine(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(scores::peak, m)?)?;
+    m.add_function(wrap_pyfunction!(scores::convergence_time, m)?)?;
+    m.add_function(wrap_pyfunction!(scores::tracks, m)?)?;
+    m.add("THRESHOLD", spacerobot_scores::THRESHOLD)?;
+    m.add("LATE", spacerobot_scores::LATE)?;
+    m.add("ISM_LATE", spacerobot_scores::ISM_LATE)?;
+    m.add("STEADY", spacerobot_scores::STEADY)?;
     m.add_class::<PySystem>()?;
+    m.add_class::<PySampler>()?;
     m.add_function(wrap_pyfunction!(named_in, m)?)?;
     m.add("FmuFailure", m.py().get_type::<FmuFailure>())?;
     m.add("PLATFORM", cosim::archive::PLATFORM)?;
