@@ -17,6 +17,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 from spacerobot.cosim import Master
+from spacerobot.engine import FmuFailure, System
 from spacerobot.plant import STATES
 from spacerobot.reproduce import PAPER_LAW
 from spacerobot.scoring import ISM_LATE, LATE, THRESHOLD, late_errors
@@ -257,41 +258,27 @@ def test_the_papers_law_stays_available(master):
 
 
 def jacobi_loop(plant_fmu, controller_fmu, connectors, **controller):
-    """A Jacobi master in plain FMPy: both FMUs initialised, the controller's state inputs
-    holding `connectors` ("start": its own start values, the plant's start configuration;
-    "zero": all 0, as FMPy's SSP runner and the controller-first fmucontainer hold them);
-    then per step both doStep and afterwards the outputs are copied to the inputs. 10 s at
-    1 ms; returns (late error, peak |torque|, outcome ok)."""
-    from fmpy.fmi1 import FMICallException
-    from spacerobot.plant import Slave
-
+    """The engine's Jacobi coupling (spacerobot.engine.System, as the SSP importers couple):
+    both FMUs initialised without an exchange, the wired inputs holding `connectors`
+    ("start": their start values, the plant's start configuration; "zero": all 0, as FMPy's
+    SSP runner and the controller-first fmucontainer hold them); then at every point both
+    FMUs' outputs are read, all inputs set, and both step (the command is a step old).
+    10 s at 1 ms; returns (late error, peak |torque|, outcome ok)."""
+    s = System([("plant", plant_fmu), ("controller", controller_fmu)])
+    s.set_coupling("jacobi", connectors=connectors)
     taus = ["tau0", "tau_m1", "tau_m2"]
-    p, c = Slave(plant_fmu, "p").init(), Slave(controller_fmu, "c")
-    for name, value in controller.items():
-        c.fmu.setReal([c.vr[name]], [value])
-    c.fmu.setupExperiment(startTime=0.0)
-    c.fmu.enterInitializationMode()
-    if connectors == "zero":
-        c.set(dict.fromkeys(STATES, 0.0))
-    c.fmu.exitInitializationMode()
-    u, late, peak, ok = c.get(taus), 0.0, 0.0, True
+    late, peak, ok = 0.0, 0.0, True
     try:
+        s.init(stop_time=10.0, start_values={"controller": controller})
         for k in range(10_000):
-            t = k * 1e-3
-            p.set(dict(zip(taus, u)))
-            p.fmu.doStep(t, 1e-3)
-            c.fmu.doStep(t, 1e-3)
-            y = p.get(STATES)
-            c.set(dict(zip(STATES, y)))
-            u = c.get(taus)
-            peak = max(peak, float(np.max(np.abs(u))))
-            if t + 1e-3 >= LATE - 1e-9:
-                late = max(late, float(np.max(np.abs(c.get(["e0", "e1", "e2"])))))
-    except FMICallException:
+            s.step(1e-3)
+            peak = max(peak, max(abs(x) for x in s.get_reals(taus)))
+            if (k + 1) * 1e-3 >= LATE - 1e-9:
+                late = max(late, max(abs(x) for x in s.get_reals(["e0", "e1", "e2"])))
+    except FmuFailure:
         ok = False
     finally:
-        p.free()
-        c.free()
+        s.terminate()
     return late, peak, ok
 
 

@@ -1,4 +1,9 @@
-"""The scores of a closed-loop run, defined once for reproduce, sweep, tune and the tests.
+"""The scores of a closed-loop run for reproduce, sweep, tune and the tests.
+
+The tracking level, the windows and the core scores (peak, convergence time, tracking)
+are the Rust crate spacerobot-scores (scores/src/lib.rs), through spacerobot._engine, the
+very definitions the Rust robustness harness uses; this module adds what only the Python
+reports need (the error norm, the oscillation after the transient).
 
 Every function takes the recorded arrays (a `spacerobot.cosim.Result`, or anything with
 `.time` and `[name]`), so the same definition scores the paper's scenarios, a sweep's
@@ -22,14 +27,20 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from spacerobot import _engine
+
 #: rad: the paper's tracking level ("the error is 0.0199 rad at ...", Sec. 5).
-THRESHOLD = 0.0199
+THRESHOLD = _engine.THRESHOLD
 #: s: the paper's IFSM system convergence time; "tracks" means every |e_i| < THRESHOLD after it.
-LATE = 5.6
+LATE = _engine.LATE
 #: s: the paper's ISM system convergence bound ("< 6 s"): ISM tracks after it.
-ISM_LATE = 6.0
+ISM_LATE = _engine.ISM_LATE
 #: s: "after the initial transient" (the 0.5 rad initial error is gone, joint errors < 0.02 rad).
-STEADY = 2.0
+STEADY = _engine.STEADY
+
+
+def _f64(x) -> np.ndarray:
+    return np.ascontiguousarray(x, dtype=np.float64)
 
 ERRORS = ("e0", "e1", "e2")
 JOINT_DEFLECTIONS = ("sigma1", "sigma2")
@@ -38,10 +49,8 @@ TORQUES = ("tau0", "tau_m1", "tau_m2")
 
 
 def peak(t: np.ndarray, x: np.ndarray, after: float | None = None) -> float:
-    """max |x| over the run, or over t >= `after`; NaN if there is no such sample."""
-    if after is not None:
-        x = x[t >= after]
-    return float(np.max(np.abs(x))) if len(x) else float("nan")
+    """max |x| over the run, or over t >= `after`; NaN if there is no such sample (or a NaN one)."""
+    return _engine.peak(_f64(t), _f64(x), after)
 
 
 def peak_of(r, names: Iterable[str], after: float | None = None) -> float:
@@ -51,12 +60,7 @@ def peak_of(r, names: Iterable[str], after: float | None = None) -> float:
 
 def convergence_time(t: np.ndarray, e: np.ndarray, threshold: float = THRESHOLD) -> float | None:
     """First time after which |e| stays below threshold (None if it never settles)."""
-    above = np.nonzero(np.abs(e) >= threshold)[0]
-    if len(above) == 0:
-        return float(t[0])
-    if above[-1] == len(t) - 1:
-        return None
-    return float(t[above[-1] + 1])
+    return _engine.convergence_time(_f64(t), _f64(e), threshold)
 
 
 def convergence_times(r, threshold: float = THRESHOLD) -> list[float | None]:
@@ -76,7 +80,7 @@ def late_errors(r, after: float = LATE) -> list[float]:
 
 def tracks(errors: Iterable[float | None], threshold: float = THRESHOLD) -> bool:
     """Every late error is below the tracking level (a missing or NaN one is not)."""
-    return all(x is not None and x < threshold for x in errors)
+    return _engine.tracks([None if x is None else float(x) for x in errors], threshold)
 
 
 def final_error(r) -> float:
