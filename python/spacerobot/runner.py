@@ -202,6 +202,21 @@ def run_case(
     return row
 
 
+def run_chunk(
+    plant: str, controller: str, cases: list[dict], stop_time: float = STOP, step: float = STEP, settings=None
+):
+    """`run_case` for each of `cases` (one Dask task for several runs: a task costs the
+    scheduler and the worker a few milliseconds, a run of the native engine about ten)."""
+    return [run_case(plant, controller, c, stop_time, step, settings=settings) for c in cases]
+
+
+def chunks(items: list, workers: int, per_worker: int = 8, largest: int = 16) -> list[list]:
+    """`items` in consecutive chunks: about `per_worker` chunks per worker (so that the
+    workers stay busy to the end), at most `largest` items each."""
+    size = max(1, min(largest, math.ceil(len(items) / max(1, workers * per_worker))))
+    return [items[i : i + size] for i in range(0, len(items), size)]
+
+
 # ---------------------------------------------------------------------------- Dask
 
 
@@ -245,6 +260,22 @@ def connect(scheduler: str | None = None, n_workers: int | None = None):
             cluster.close()
 
 
+def _lost(case, e):
+    """The row of a case whose task did not come back."""
+    return dict(
+        case,
+        **{c: float("nan") for c in METRIC_COLUMNS},
+        status="exception",
+        t_end=float("nan"),
+        fmu="",
+        variable="",
+        message=f"{type(e).__name__}: {e}"[:300],
+        wall=float("nan"),
+        worker="",
+        instance_run=0,
+    )
+
+
 @dataclass
 class SweepResult:
     rows: list[dict]
@@ -263,7 +294,8 @@ def run_cases(
     timeout=60.0,
     run_timeout=None,
 ) -> SweepResult:
-    """Run `cases` as one task each on `client`'s workers; rows in case order.
+    """Run `cases` on `client`'s workers, in chunks of consecutive cases (`chunks`, one
+    task each); rows in case order.
 
     timeout: for the first worker to be there; run_timeout: for all the cases (None: no
     limit; a TimeoutError after it, the unfinished tasks cancelled)."""
@@ -279,38 +311,36 @@ def run_cases(
     t0 = time.perf_counter()
     futures = {
         client.submit(
-            task, "run_case", plant, controller, case, stop_time, step, key=f"sweep-{tag}-{case['index']}", pure=False
-        ): case
-        for case in cases
+            task,
+            "run_chunk",
+            plant,
+            controller,
+            chunk,
+            stop_time,
+            step,
+            key=f"sweep-{tag}-{chunk[0]['index']}",
+            pure=False,
+        ): chunk
+        for chunk in chunks(list(cases), len(checks))
     }
     rows = {}
     bar = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(futures), unit="run", desc="sweep", file=sys.stderr)
+        bar = tqdm(total=len(cases), unit="run", desc="sweep", file=sys.stderr)
     try:
         for future in as_completed(futures, timeout=run_timeout):
-            case = futures[future]
+            chunk = futures[future]
             try:
-                row = future.result()
+                got = future.result()
             except Exception as e:  # the worker process died (e.g. a crash inside an FMU) or similar
-                row = dict(
-                    case,
-                    **{c: float("nan") for c in METRIC_COLUMNS},
-                    status="exception",
-                    t_end=float("nan"),
-                    fmu="",
-                    variable="",
-                    message=f"{type(e).__name__}: {e}"[:300],
-                    wall=float("nan"),
-                    worker="",
-                    instance_run=0,
-                )
-            rows[row["index"]] = row
+                got = [_lost(case, e) for case in chunk]
+            for row in got:
+                rows[row["index"]] = row
             future.release()
             if bar is not None:
-                bar.update()
+                bar.update(len(chunk))
     except TimeoutError:
         client.cancel([f for f in futures if not f.done()])
         raise

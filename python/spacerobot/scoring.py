@@ -42,6 +42,7 @@ STEADY = _engine.STEADY
 def _f64(x) -> np.ndarray:
     return np.ascontiguousarray(x, dtype=np.float64)
 
+
 ERRORS = ("e0", "e1", "e2")
 JOINT_DEFLECTIONS = ("sigma1", "sigma2")
 LINK_MODES = ("delta11", "delta12", "delta21", "delta22")

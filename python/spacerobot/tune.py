@@ -98,6 +98,10 @@ def suggest(trial, space=SPACE) -> dict[str, float]:
     return {p.name: trial.suggest_float(p.name, p.low, p.high, log=p.log) for p in space}
 
 
+#: Draws per Dask task: a task costs a few milliseconds of scheduling, a run about ten.
+DRAW_CHUNK = 10
+
+
 def draws(n: int, seed: int, controller: str) -> list[dict]:
     """The fixed nominal models of the robustness score (no disturbance)."""
     return sampling.draw_cases(n, seed, controller=controller, d_max=0.0)
@@ -171,9 +175,17 @@ def tune(
         workers = len(client.scheduler_info()["workers"])
         size = batch or 2 * workers
 
-        def submit(case, params):
+        def submit(cases, params):
             return client.submit(
-                runner.task, "run_case", plant, controller, case, runner.STOP, runner.STEP, settings=params, pure=False
+                runner.task,
+                "run_chunk",
+                plant,
+                controller,
+                cases,
+                runner.STOP,
+                runner.STEP,
+                settings=params,
+                pure=False,
             )
 
         while len(rows) < candidates:
@@ -205,10 +217,10 @@ def _progress_bar(total):
     return tqdm(total=total, unit="run", desc="tune", file=sys.stderr)
 
 
-def _tick(bar, futures):
-    """Advance the progress bar (if any) by one as each future finishes."""
+def _tick(bar, futures, runs=1):
+    """Advance the progress bar (if any) by `runs` as each future finishes."""
     for f in futures:
-        f.add_done_callback(lambda _: bar.update() if bar is not None else None)
+        f.add_done_callback(lambda _: bar.update(runs) if bar is not None else None)
 
 
 def _run_batch(study, trials, submit, paper, nominal, bar):
@@ -219,16 +231,18 @@ def _run_batch(study, trials, submit, paper, nominal, bar):
     rows = []
     params = [suggest(t) for t in trials]
     started = time.perf_counter()
-    firsts = [submit(paper, p) for p in params]
+    firsts = [submit([paper], p) for p in params]
     _tick(bar, firsts)
     wait(firsts)
-    paper_rows = [f.result() for f in firsts]
-    # The draws only for candidates whose paper run reached 10 s.
-    rest = [[submit(c, p) for c in nominal] if r["status"] == "ok" else [] for r, p in zip(paper_rows, params)]
+    paper_rows = [f.result()[0] for f in firsts]
+    # The draws only for candidates whose paper run reached 10 s, in chunks of DRAW_CHUNK.
+    parts = [nominal[i : i + DRAW_CHUNK] for i in range(0, len(nominal), DRAW_CHUNK)]
+    rest = [[submit(c, p) for c in parts] if r["status"] == "ok" else [] for r, p in zip(paper_rows, params)]
     for fs in rest:
-        _tick(bar, fs)
+        for f, part in zip(fs, parts):
+            _tick(bar, [f], len(part))
     for trial, p, pr, fs in zip(trials, params, paper_rows, rest):
-        robust = [f.result() for f in fs]
+        robust = [row for f in fs for row in f.result()]
         if bar is not None and not fs:
             bar.update(len(nominal))
         s = score(pr, robust)
