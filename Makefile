@@ -143,10 +143,12 @@ TUNE_FLAGS      ?=
 tune: setup fmus
 	$(VENV)/bin/spacerobot-tune --candidates $(TUNE_CANDIDATES) --draws $(TUNE_DRAWS) --out out/tune $(TUNE_FLAGS)
 
-## bench: criterion benchmarks (figures in docs/PERFORMANCE.md)
-bench:
+## bench: criterion benchmarks, and the paper's 10 s run through the .fmu files inside
+## Python on both engines (tools/bench_cosim.py); figures in docs/PERFORMANCE.md
+bench: setup fmus
 	$(CARGO) build --release --lib -p fmu-plant -p fmu-controller
 	$(CARGO) bench -p flexrobot -p fmu-plant -p fmu-controller
+	$(PY) tools/bench_cosim.py
 
 ## memcheck: 10,000 instantiate/initialise/free cycles per FMU under valgrind memcheck
 memcheck:
