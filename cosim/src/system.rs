@@ -417,27 +417,31 @@ impl System {
 
     /// The value of a variable by name (see [`System::resolve`]).
     pub fn get(&mut self, name: &str) -> Result<Value, EngineError> {
-        let (m, v) = self.resolve(name)?;
-        let var = self.variable(m, v).clone();
-        let member = &mut self.members[m];
-        let slave = member
-            .slave
-            .as_mut()
-            .ok_or_else(|| usage(format!("{} is not instantiated", member.name)))?;
-        value::get(slave, &var).map_err(|e| call_error(&self.sink, member, e))
+        self.on_variable(name, |slave, _, var| value::get(slave, var))
     }
 
     /// Sets a variable by name, typed from its declaration.
     pub fn set(&mut self, name: &str, value: &Value) -> Result<(), EngineError> {
         let (m, v) = self.resolve(name)?;
+        let typed = value::typed(&self.members[m].name, self.variable(m, v), value)?;
+        self.on_variable(name, |slave, _, var| value::put(slave, var.vr, &typed))
+    }
+
+    /// `f` on the instance that has the variable `name`, and the variable; a failed call
+    /// is an error that carries the member's log.
+    fn on_variable<T>(
+        &mut self,
+        name: &str,
+        f: impl FnOnce(&mut Slave, &str, &Variable) -> Result<T, CallError>,
+    ) -> Result<T, EngineError> {
+        let (m, v) = self.resolve(name)?;
         let var = self.variable(m, v).clone();
         let member = &mut self.members[m];
         let slave = member
             .slave
             .as_mut()
             .ok_or_else(|| usage(format!("{} is not instantiated", member.name)))?;
-        let typed = value::typed(&member.name, &var, value)?;
-        value::put(slave, var.vr, &typed).map_err(|e| call_error(&self.sink, member, e))
+        f(slave, &member.name, &var).map_err(|e| call_error(&self.sink, member, e))
     }
 
     /// The FMU state of every member (`fmi2GetFMUstate`), with the system's time.

@@ -130,12 +130,13 @@ struct PySystem {
     next_state: u64,
 }
 
-/// The keyword arguments of `run` and `init` that describe the experiment and its inputs.
-#[derive(FromPyObject)]
-struct Args<'py> {
-    start_values: Option<Bound<'py, PyDict>>,
-    signals: Option<Bound<'py, PyList>>,
-}
+/// The keyword arguments of `run` and `init` that describe the experiment and its inputs:
+/// (start time, stop time, tolerance), the start values and the signals.
+type Args<'py> = (
+    (f64, Option<f64>, Option<f64>),
+    Option<Bound<'py, PyDict>>,
+    Option<Bound<'py, PyList>>,
+);
 
 impl PySystem {
     fn sys(&mut self) -> &mut System {
@@ -144,15 +145,19 @@ impl PySystem {
 
     fn spec(
         &mut self,
-        experiment: Experiment,
         step: f64,
-        args: Args<'_>,
+        ((start_time, stop_time, tolerance), start_values, signals): Args<'_>,
         record: Vec<String>,
         bounds: Vec<(String, f64, f64)>,
         options: (usize, bool, bool),
     ) -> PyResult<RunSpec> {
-        let mut start_values = Vec::new();
-        if let Some(d) = args.start_values {
+        let experiment = Experiment {
+            start_time,
+            stop_time,
+            tolerance,
+        };
+        let (given, mut start_values) = (start_values, Vec::new());
+        if let Some(d) = given {
             for (member, values) in d.iter() {
                 let m = self
                     .sys()
@@ -163,8 +168,8 @@ impl PySystem {
                 }
             }
         }
-        let mut signals = Vec::new();
-        if let Some(list) = args.signals {
+        let (given, mut signals) = (signals, Vec::new());
+        if let Some(list) = given {
             for entry in list.iter() {
                 let member: String = entry.get_item(0)?.extract()?;
                 let m = self.sys().member(&member).map_err(to_py)?;
@@ -354,23 +359,12 @@ impl PySystem {
         logging_on: bool,
         keep: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let experiment = Experiment {
-            start_time,
-            stop_time: Some(stop_time),
-            tolerance,
-        };
-        let args = Args {
+        let args = (
+            (start_time, Some(stop_time), tolerance),
             start_values,
             signals,
-        };
-        let spec = self.spec(
-            experiment,
-            step,
-            args,
-            record,
-            bounds,
-            (decimate, logging_on, keep),
-        )?;
+        );
+        let spec = self.spec(step, args, record, bounds, (decimate, logging_on, keep))?;
         let system = self.sys();
         let r = py.detach(|| system.run(spec)).map_err(to_py)?;
         let d = PyDict::new(py);
@@ -401,23 +395,8 @@ impl PySystem {
         signals: Option<Bound<'py, PyList>>,
         logging_on: bool,
     ) -> PyResult<()> {
-        let experiment = Experiment {
-            start_time,
-            stop_time,
-            tolerance,
-        };
-        let args = Args {
-            start_values,
-            signals,
-        };
-        let spec = self.spec(
-            experiment,
-            1.0,
-            args,
-            Vec::new(),
-            Vec::new(),
-            (1, logging_on, true),
-        )?;
+        let args = ((start_time, stop_time, tolerance), start_values, signals);
+        let spec = self.spec(1.0, args, Vec::new(), Vec::new(), (1, logging_on, true))?;
         self.sys().init(spec).map_err(to_py)
     }
 
