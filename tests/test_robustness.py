@@ -9,9 +9,9 @@
    directory give the same results as the same runs done one after the other.
 4. fmutool -check (fmu-manipulation-toolbox, tests/requirements.txt) passes on both FMUs.
 
-The closed loops are driven by `Loop` (below), which wires the two FMU2Slave instances exactly as
-spacerobot.cosim's Master does, so that a test can reach both instances between steps; one test checks that
-the two drivers record bit-identical runs.
+The closed loops are driven by `Loop` (below): FMPy's FMU2Slave instances, wired as spacerobot.cosim's
+Master wires them, so that these tests check the FMUs through FMPy's importer and can reach both instances
+between steps; one test checks that it and the Master (the native engine) record bit-identical runs.
 """
 
 import subprocess
