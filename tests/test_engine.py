@@ -130,15 +130,20 @@ def test_values_are_typed_from_the_model_description(system):
         ("gauss-seidel", "plant", "start", "plant"),
         ("gauss-seidel", "controller", "start", "plant"),
         ("jacobi", None, "zero", 0.0),
+        ("jacobi", None, "start", 0.5),
+        ("jacobi", None, "outputs", 0.5),
     ],
 )
 def test_the_couplings_exchange_as_documented(system, coupling, first, connectors, q0_seen):
     """After init: Gauss-Seidel has exchanged once in Initialization Mode (the controller sees the
-    plant's q0); Jacobi from zero has not (the controller's q0 input is 0)."""
+    plant's q0); Jacobi has not (the controller's q0 input is 0, or its start value 0.5). At the
+    first point Jacobi exchanges only with connectors "outputs" (the outputs after initialisation)."""
     system.set_coupling(coupling, first=first, connectors=connectors)
     system.init(stop_time=1.0, start_values={"plant": {"q0": 0.3}})
     seen = system.get("controller.q0")
     assert seen == (0.3 if q0_seen == "plant" else q0_seen)
+    system.exchange()
+    assert system.get("controller.q0") == (0.3 if connectors == "outputs" or coupling != "jacobi" else q0_seen)
     system.steps(100, H)  # and it runs
     assert np.isfinite(system.get("tau_m1"))
 

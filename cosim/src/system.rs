@@ -10,8 +10,8 @@
 //!   outputs are read and set on the inputs they feed, so that a member with direct
 //!   feedthrough (a controller) answers the outputs of the members before it at the same
 //!   point;
-//! - **Jacobi**: every member's outputs are read, then every input is set (no exchange at
-//!   t_0: the connectors hold their start values or zero).
+//! - **Jacobi**: every member's outputs are read, then every input is set (at t_0 the
+//!   connectors hold their start values or zero, or get the outputs after initialisation).
 //!
 //! Initialisation: `fmi2SetupExperiment` and the start values, then Initialization Mode,
 //! in which a Gauss–Seidel system exchanges once (so that a controller sees the plant's
@@ -51,10 +51,13 @@ pub enum Coupling {
 /// The value of a Jacobi connector before its first exchange.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Connectors {
-    /// The input's start value.
+    /// The input's start value: no exchange at t_0 (the plant's first step holds its
+    /// inputs' start values).
     Start,
-    /// Zero (false, "").
+    /// Zero (false, ""): no exchange at t_0 either (FMPy's SSP runner).
     Zero,
+    /// The outputs after initialisation: an exchange at t_0 too (ecos's SSP runner).
+    Outputs,
 }
 
 /// The experiment of a run.
@@ -701,11 +704,11 @@ impl System {
                     self.send(m)?;
                 }
             }
-            Coupling::Jacobi { .. } => {
+            Coupling::Jacobi { connectors } => {
                 for m in 0..self.members.len() {
                     self.read(m, t, check)?;
                 }
-                if k > 0 {
+                if k > 0 || connectors == Connectors::Outputs {
                     for m in 0..self.members.len() {
                         self.send(m)?;
                     }

@@ -210,9 +210,10 @@ impl PySystem {
                 connectors: match connectors {
                     "start" => Connectors::Start,
                     "zero" => Connectors::Zero,
+                    "outputs" => Connectors::Outputs,
                     other => {
                         return Err(PyValueError::new_err(format!(
-                            "connectors are \"start\" or \"zero\", not {other:?}"
+                            "connectors are \"start\", \"zero\" or \"outputs\", not {other:?}"
                         )));
                     }
                 },
@@ -322,7 +323,7 @@ impl PySystem {
     }
 
     /// `"gauss-seidel"` (from `first`, default the first member) or `"jacobi"` (with
-    /// `connectors` `"start"` or `"zero"`).
+    /// `connectors` `"start"`, `"zero"` or `"outputs"`).
     #[pyo3(signature = (kind, first=None, connectors="start"))]
     fn set_coupling(&mut self, kind: &str, first: Option<&str>, connectors: &str) -> PyResult<()> {
         let c = self.coupling_of(kind, first, connectors)?;
