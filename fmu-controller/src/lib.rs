@@ -119,6 +119,19 @@ impl Default for IfsmController {
 }
 
 impl IfsmController {
+    /// What the law is designed from, as the parameters are set: the law, the nominal
+    /// model, the gains and the design configuration. For model-level analyses of the
+    /// controller that set its parameters through [`variables::table`] by their FMU names
+    /// (`spacerobot-study`'s linearisation); the FMU itself does not use it.
+    pub fn law_parameters(&self) -> (Mode, Params, ControllerGains, DesignConfiguration) {
+        (
+            self.mode.into(),
+            Params::from_array(self.nominal),
+            self.gains,
+            self.design,
+        )
+    }
+
     fn desired(&self, t: f64) -> Desired {
         match self.trajectory {
             Trajectory::Inputs => self.reference,
