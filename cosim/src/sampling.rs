@@ -176,6 +176,19 @@ mod tests {
     }
 
     #[test]
+    fn draws_fill_their_interval() {
+        let d = description();
+        let sampler = Sampler::new(&d, "nominal_", 0.2, &[]).unwrap();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..2000 {
+            let f = sampler.draw(0, i, 0).factors[1];
+            lo = lo.min(f);
+            hi = hi.max(f);
+        }
+        assert!(lo < 0.801 && hi > 1.199, "{lo} {hi}");
+    }
+
+    #[test]
     fn nothing_to_draw_or_a_bad_spread_is_refused() {
         let d = description();
         assert!(Sampler::new(&d, "none_", 0.2, &[]).is_err());
