@@ -1,11 +1,11 @@
-//! Study tools on the plant (`flexrobot`) and the controller (`flexrobot-control`) in
-//! pure Rust, without the FMUs: the paper's closed-loop scenario as a replica of what the
-//! two FMUs do ([`scenario`]), seeded draws of the controller's nominal model
-//! ([`uncertainty`]), and the closed loop linearised at rest ([`linearisation`]). The
-//! binaries `flexrobot-robustness` (the robustness harness) and `flexrobot-care` (the
-//! Riccati solver on the command line) are built on them.
+//! Study tools on the two FMUs: the paper's closed-loop scenario run on the plant and
+//! controller FMUs themselves, loaded in this process by the co-simulation engine
+//! (`cosim`) and scored by `spacerobot_scores` ([`study`]), and the closed loop linearised
+//! at rest, a model-level analysis built from `flexrobot` and `flexrobot-control`
+//! ([`linearisation`]). The binaries `flexrobot-robustness` (the robustness harness, its
+//! draws from `cosim::sampling`) and `flexrobot-care` (the Riccati solver on the command
+//! line) are built on them.
 #![forbid(unsafe_code)]
 
 pub mod linearisation;
-pub mod scenario;
-pub mod uncertainty;
+pub mod study;

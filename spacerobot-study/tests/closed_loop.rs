@@ -1,22 +1,21 @@
-//! The controller closed around the plant in pure Rust (no FMI, `spacerobot_study::scenario`):
-//! 1 ms zero-order hold of the command, the plant integrated by Dormand–Prince, the hybrid
-//! trajectory by RK4, as the two FMUs do under `python/spacerobot/cosim.py`.
+//! The controller closed around the plant: the two FMUs' built libraries run by the
+//! engine (`spacerobot_study::study`), 1 ms zero-order hold, Gauss–Seidel from the plant
+//! as under `python/spacerobot/cosim.py`. Build them first: `cargo build --release --lib -p
+//! fmu-plant -p fmu-controller`.
 
-use flexrobot_control::controller::Mode;
-use spacerobot_study::scenario::{Metrics, Scenario, TRACKING_THRESHOLD};
+use spacerobot_scores::THRESHOLD;
+use spacerobot_study::study::{Fmus, Loop, Metrics, Scenario};
 
-fn run(mode: Mode) -> Metrics {
-    Scenario {
-        mode,
-        ..Scenario::default()
-    }
-    .metrics()
-    .unwrap()
+fn run(mode: &str) -> Metrics {
+    Loop::new(&Fmus::built())
+        .expect("the built FMUs")
+        .metrics(&Scenario::default().with_mode(mode))
+        .unwrap()
 }
 
 #[test]
 fn ifsm_tracks_and_suppresses_vibration() {
-    let m = run(Mode::Ifsm);
+    let m = run("IFSM");
     if std::env::var_os("REPORT").is_some() {
         println!("IFSM {m:?}");
     }
@@ -27,12 +26,12 @@ fn ifsm_tracks_and_suppresses_vibration() {
 
 #[test]
 fn the_laws_without_vibration_suppression_diverge() {
-    for mode in [Mode::IfsmNv, Mode::IsmNv] {
+    for mode in ["IFSM_NV", "ISM_NV"] {
         let m = run(mode);
         assert!(
-            m.end.diverged_at().is_some_and(|t| t < 10.0),
-            "{mode:?} should diverge: {}",
-            m.end
+            m.diverged_at().is_some_and(|t| t < 10.0),
+            "{mode} should diverge: {}",
+            m.end()
         );
     }
 }
@@ -41,7 +40,7 @@ fn the_laws_without_vibration_suppression_diverge() {
 fn ism_tracks_with_its_boundary_layer() {
     // ISM's own bound is "< 6 s" (Sec. 5); the metric's window starts at 5.6 s, so this is
     // stricter than the paper's claim.
-    let m = run(Mode::Ism);
+    let m = run("ISM");
     assert!(m.tracks(), "{m:?}");
-    assert!(m.late_error() < TRACKING_THRESHOLD);
+    assert!(m.late_error() < THRESHOLD);
 }

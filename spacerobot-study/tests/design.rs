@@ -1,15 +1,22 @@
 //! The controller's design and start-up: the LQR gains come from the design
 //! configuration and not from the measured state, the default configuration gives the
-//! design the FMU always had, the actuator limit, and the re-anchoring of the hybrid
-//! trajectory under masters that feed zeros or stale values at the start.
+//! design the FMU always had (these on `flexrobot_control` directly: no loop), the
+//! actuator limit, and the re-anchoring of the hybrid trajectory under masters that feed
+//! zeros or stale values at the start (these on the two FMUs through the engine,
+//! `spacerobot_study::study`).
 
+use cosim::Value;
 use flexrobot::State;
-use flexrobot::state::{Q0, initial_state};
+use flexrobot::state::initial_state;
 use flexrobot::{Params, Robot};
 use flexrobot_control::controller::{Controller, Mode};
 use flexrobot_control::gains::{ControllerError, ControllerGains};
 use flexrobot_control::lqr_design::{DesignConfiguration, LqrGains};
-use spacerobot_study::scenario::{Coupling, Scenario};
+use spacerobot_study::study::{Coupling, Fmus, Loop, Metrics, RECORDED, Scenario};
+
+fn engine() -> Loop {
+    Loop::new(&Fmus::built()).expect("the built FMUs")
+}
 
 fn design(gains: ControllerGains, c: &DesignConfiguration) -> Result<Controller, ControllerError> {
     Controller::new(Mode::Ifsm, Robot::new(Params::default()).unwrap(), gains, c)
@@ -69,54 +76,48 @@ fn the_design_does_not_depend_on_the_measured_state() {
     );
     // The default configuration designs whatever the plant does, and the loop tracks with
     // it from another start configuration too.
-    let mut start = initial_state();
-    for (i, q) in [0.3, 0.5, 0.6].into_iter().enumerate() {
-        start[Q0 + i] = q;
-    }
-    start[flexrobot::state::QM] = 0.5;
-    start[flexrobot::state::QM + 1] = 0.6;
-    let m = Scenario {
-        initial: start,
-        ..Scenario::default()
-    }
-    .metrics()
-    .unwrap();
+    let start = [
+        ("q0", 0.3),
+        ("q1", 0.5),
+        ("q2", 0.6),
+        ("qm1", 0.5),
+        ("qm2", 0.6),
+    ];
+    let m = engine()
+        .metrics(&Scenario {
+            plant: start
+                .iter()
+                .map(|(n, v)| ((*n).to_owned(), Value::Real(*v)))
+                .collect(),
+            ..Scenario::default()
+        })
+        .unwrap();
     assert!(m.tracks(), "{m:?}");
+}
+
+/// The column of `name` among [`RECORDED`] in a run of `s`.
+fn torque(lp: &mut Loop, s: &Scenario, name: &str) -> Vec<f64> {
+    let r = lp.run(s, &[]).unwrap();
+    assert!(r.outcome.is_ok(), "{}", r.outcome);
+    r.columns[RECORDED.iter().position(|n| *n == name).unwrap()].clone()
 }
 
 #[test]
 fn tau_max_clamps_every_channel_and_zero_changes_nothing() {
+    let mut lp = engine();
     let free = Scenario::default();
-    let limited = Scenario {
-        gains: ControllerGains {
-            tau_max: [80.0, 60.0, 5.0],
-            ..ControllerGains::default()
-        },
-        ..free
-    };
-    let (mut peak, mut clamped) = ([0.0f64; 3], 0usize);
-    limited
-        .simulate(|s| {
-            let c = &s.command;
-            for (p, v) in peak.iter_mut().zip([c.tau0, c.tau_m[0], c.tau_m[1]]) {
-                *p = p.max(v.abs());
-            }
-            clamped += usize::from(c.tau_m[0].abs() == 60.0);
-        })
-        .unwrap();
-    assert_eq!(peak, [80.0, 60.0, 5.0]);
-    assert!(clamped > 0);
+    let limited = Scenario::default()
+        .with("tau_max0", Value::Real(80.0))
+        .with("tau_max_m1", Value::Real(60.0))
+        .with("tau_max_m2", Value::Real(5.0));
+    let m = lp.metrics(&limited).unwrap();
+    assert_eq!(m.max_tau, [80.0, 60.0, 5.0]);
+    let tau_m1 = torque(&mut lp, &limited, "tau_m1");
+    assert!(tau_m1.iter().any(|t| t.abs() == 60.0));
     // Unlimited by default: the first motor torque is the law's −96.6 N·m.
-    let first = |s: &Scenario| {
-        let mut t = None;
-        s.simulate(|x| {
-            t.get_or_insert(x.command.tau_m[0]);
-        })
-        .unwrap();
-        t.unwrap()
-    };
-    assert!((first(&free) + 96.6).abs() < 0.1, "{}", first(&free));
-    assert_eq!(first(&limited), -60.0);
+    let first = torque(&mut lp, &free, "tau_m1")[0];
+    assert!((first + 96.6).abs() < 0.1, "{first}");
+    assert_eq!(tau_m1[0], -60.0);
     for bad in [-1.0, f64::INFINITY, f64::NAN] {
         let g = ControllerGains {
             tau_max: [0.0, bad, 0.0],
@@ -127,66 +128,46 @@ fn tau_max_clamps_every_channel_and_zero_changes_nothing() {
     }
 }
 
-/// Peak |τ| over the run and whether it tracks, under a coupling, with or without
-/// re-anchoring.
-fn start_up(coupling: Coupling, reanchor: f64) -> (f64, bool) {
-    let m = Scenario {
+/// The scores under a coupling, with or without re-anchoring.
+fn start_up(lp: &mut Loop, coupling: Coupling, reanchor: f64) -> Metrics {
+    let s = Scenario {
         coupling,
-        gains: ControllerGains {
-            reanchor,
-            ..ControllerGains::default()
-        },
         ..Scenario::default()
-    }
-    .metrics()
-    .unwrap();
-    (m.max_tau.iter().copied().fold(0.0, f64::max), m.tracks())
+    };
+    lp.metrics(&s.with("reanchor", Value::Real(reanchor)))
+        .unwrap()
+}
+
+/// The peak |τ| of a run.
+fn peak_tau(m: &Metrics) -> f64 {
+    m.max_tau.iter().copied().fold(0.0, f64::max)
 }
 
 #[test]
 fn re_anchoring_removes_the_start_up_glitch_of_jacobi_masters() {
-    let zero_connectors = Coupling::Jacobi {
-        controller_start: initial_state(),
-        zero_connectors: true,
-    };
-    let controller_first = Coupling::Jacobi {
-        controller_start: State::zeros(),
-        zero_connectors: false,
-    };
-    let on_start_values = Coupling::Jacobi {
-        controller_start: initial_state(),
-        zero_connectors: false,
-    };
-    // Without it (at the default gains), the loop under FMPy's SSP runner and under the
-    // controller-first container starts from a hybrid trajectory 0.5–0.9 rad off the
-    // plant, and diverges (at 7.5 s and 0.45 s).
-    for c in [zero_connectors, controller_first] {
-        let (tau, tracks) = start_up(c, 0.0);
-        assert!(tau > 1e4 && !tracks, "{c:?}: {tau} {tracks}");
-    }
-    // With it, every master stays near the Gauss–Seidel loop's 144 N·m, and tracks.
+    let mut lp = engine();
+    // Without it (at the default gains), the loop under FMPy's SSP runner (every connector
+    // at zero: the controller initialised on an all-zero state) starts from a hybrid
+    // trajectory far off the plant, and diverges.
+    let m = start_up(&mut lp, Coupling::JacobiZero, 0.0);
+    assert!(peak_tau(&m) > 1e4 && !m.tracks(), "{m:?}");
+    // With it, every coupling stays near the Gauss–Seidel loop's torques, and tracks.
     for c in [
-        Coupling::GaussSeidel,
-        zero_connectors,
-        controller_first,
-        on_start_values,
+        Coupling::PlantFirst,
+        Coupling::ControllerFirst,
+        Coupling::Jacobi,
+        Coupling::JacobiZero,
     ] {
-        let (tau, tracks) = start_up(c, 0.1);
-        assert!(tau < 200.0 && tracks, "{c:?}: {tau} {tracks}");
+        let m = start_up(&mut lp, c, 0.1);
+        assert!(peak_tau(&m) < 200.0 && m.tracks(), "{c:?}: {m:?}");
     }
     // In the Gauss–Seidel loop it never fires: the run is the same bit for bit.
-    let anchored = Scenario::default().metrics().unwrap();
-    let never = Scenario {
-        gains: ControllerGains {
-            reanchor: 0.0,
-            ..ControllerGains::default()
-        },
-        ..Scenario::default()
-    }
-    .metrics()
-    .unwrap();
+    let anchored = lp.run(&Scenario::default(), &[]).unwrap();
+    let never = lp
+        .run(&Scenario::default().with("reanchor", Value::Real(0.0)), &[])
+        .unwrap();
     assert_eq!(ControllerGains::default().reanchor, 0.1);
-    assert_eq!(anchored, never);
+    assert_eq!(anchored.columns, never.columns);
 }
 
 const KS00: f64 = -23.739056634299835;

@@ -1,30 +1,34 @@
-//! `flexrobot-robustness`: the paper's closed-loop scenario (`spacerobot_study::scenario`) on
-//! many nominal models, deterministic and fast (no FMI): the reference harness of the
-//! controller's robustness study (docs/CONTROLLER.md).
+//! `flexrobot-robustness`: the paper's closed-loop scenario on many nominal models, run on
+//! the two FMUs themselves in this process by the co-simulation engine
+//! (`spacerobot_study::study`, one engine system per worker thread, kept across runs):
+//! the reference harness of the controller's robustness study (docs/CONTROLLER.md).
 //!
 //! ```text
-//! flexrobot-robustness single [OPTIONS]          one run, nominal = plant (× --scale)
-//! flexrobot-robustness draws  [OPTIONS]          --draws N seeded draws (spacerobot_study::uncertainty)
+//! flexrobot-robustness single [OPTIONS]          one run, nominal = the FMU's (× --scale)
+//! flexrobot-robustness draws  [OPTIONS]          --draws N seeded draws (cosim::sampling)
 //! flexrobot-robustness oat    [OPTIONS]          each nominal_* alone at × --factors
 //! flexrobot-robustness eig    [OPTIONS]          modes of the loop linearised at rest at --at
+//!                                                (a model-level analysis, no FMU run)
 //!
-//! --mode ifsm|ifsm-nv|ism|ism-nv    the law (default ifsm)
-//! --coupling C                      gauss-seidel (the master of
-//!                                   python/spacerobot/cosim.py, default); jacobi (step, then
-//!                                   copy; connectors start at the outputs after initialisation,
-//!                                   the controller initialised on its start values); jacobi-zero
-//!                                   (every connector starts at 0: FMPy's SSP runner);
-//!                                   controller-first (initialised on zeros: fmucontainer with
-//!                                   the controller listed first)
-//! --set NAME=VALUE                  a gain by its FMU name (kc1, k1_0, qs_delta_dot, gamma1,
-//!                                   exp_m1, elastic_compensation, tau_max0, ...; kc, k1, k2,
-//!                                   tau_max set all channels) (repeatable)
+//! --mode ifsm|ifsm-nv|ism|ism-nv    the law (default ifsm; the controller's `mode` item)
+//! --coupling C                      gauss-seidel (plant first: the master of
+//!                                   python/spacerobot/cosim.py, default); controller-first
+//!                                   (Gauss-Seidel from the controller); jacobi (step, then
+//!                                   copy; connectors at their start values); jacobi-zero
+//!                                   (every connector starts at 0: FMPy's SSP runner)
+//! --set NAME=VALUE                  a start value of the controller by its FMU name (kc1,
+//!                                   k1_0, qs_delta_dot, gamma1, exp_m1, elastic_compensation,
+//!                                   tau_max_m1, eh_from_state=false, ...) (repeatable)
 //! --scale NAME=FACTOR               multiply one nominal_* (e.g. EI2=1.2) (repeatable)
 //! --draws N --seed S                draws 0..N of seed S (default 1000, 0)
-//! --lengths X --others X            spreads of l0, l1, l2 and of the other 11 (default 0.02, 0.2)
+//! --lengths X --others X            spreads of the nominal_* in m (l0, l1, l2) and of the
+//!                                   others (default 0.02, 0.2)
 //! --factors A,B                     oat factors (default 0.8,1.2)
 //! --threads N                       worker threads (default 1)
 //! --duration T --step H             stop time and communication step (default 10, 1e-3)
+//! --plant PATH --controller PATH    the two .fmu files (default: the built libraries
+//!                                   libfmu_plant.so and libfmu_controller.so next to this
+//!                                   executable, with the model descriptions of their tables)
 //! --at Q0,Q1,Q2 --eps E             eig: rest configuration (default the start one), and
 //!                                   the finite-difference step (default 1e-6)
 //! --csv PATH                        one row per run (draws, oat)
@@ -35,240 +39,242 @@
 //! (completed and every |e_i| < 0.0199 rad on 5.6–10 s) and the peaks.
 #![forbid(unsafe_code)]
 
-use flexrobot::params::{N_PARAMS, SPECS};
-use flexrobot_control::controller::Mode;
-use flexrobot_control::gains::ControllerGains;
-use flexrobot_control::sliding_mode::OddRatio;
-use spacerobot_study::linearisation::{LoopMode, closed_loop_modes};
-use spacerobot_study::scenario::{Coupling, Metrics, Sample, Scenario};
-use spacerobot_study::uncertainty::{Spread, factors, scaled};
+use cosim::Value;
+use cosim::sampling::Sampler;
+use flexrobot_control::lqr_design::DesignConfiguration;
+use spacerobot_study::linearisation::{Analysis, LoopMode, closed_loop_modes};
+use spacerobot_study::study::{Coupling, Fmus, Loop, Metrics, RECORDED, Scenario};
 use std::fmt::Write as _;
 use std::io::Write as _;
+use std::path::PathBuf;
 
 struct Options {
     command: String,
     scenario: Scenario,
-    scale: [f64; N_PARAMS],
+    scale: Vec<(String, f64)>,
     draws: u64,
     seed: u64,
-    spread: Spread,
+    lengths: f64,
+    others: f64,
     oat_factors: Vec<f64>,
     threads: usize,
     csv: Option<String>,
     record: Option<String>,
+    plant: Option<PathBuf>,
+    controller: Option<PathBuf>,
     at: [f64; 3],
     eps: f64,
 }
 
-fn set_gain(g: &mut ControllerGains, name: &str, v: f64) -> Result<(), String> {
-    let f = &mut g.fixed_time;
-    let odd = |r: &mut OddRatio, num: bool| {
-        let n = v as i32;
-        if num { r.num = n } else { r.den = n }
+/// A start value as typed on the command line: true/false, a number, else a name (an
+/// Enumeration item).
+fn value_of(s: &str) -> Value {
+    match s {
+        "true" => Value::Boolean(true),
+        "false" => Value::Boolean(false),
+        _ => s
+            .parse::<f64>()
+            .map_or_else(|_| Value::String(s.to_owned()), Value::Real),
+    }
+}
+
+/// The controller's `mode` item of a command-line law name (ifsm-nv → IFSM_NV).
+fn mode_item(s: &str) -> Result<String, String> {
+    let item = s.to_uppercase().replace('-', "_");
+    ["IFSM", "IFSM_NV", "ISM", "ISM_NV"]
+        .contains(&item.as_str())
+        .then_some(item)
+        .ok_or_else(|| format!("unknown mode {s}"))
+}
+
+fn numbers(s: Option<&String>, what: &str) -> Result<Vec<f64>, String> {
+    s.ok_or(format!("{what} needs A,B,..."))?
+        .split(',')
+        .map(|x| x.parse::<f64>().map_err(|e| format!("{what}: {e}")))
+        .collect()
+}
+
+fn num(s: Option<&String>, what: &str) -> Result<f64, String> {
+    s.ok_or(format!("{what} needs a value"))?
+        .parse::<f64>()
+        .map_err(|e| format!("{what}: {e}"))
+}
+
+fn pair(s: Option<&String>, what: &str) -> Result<(String, String), String> {
+    let s = s.ok_or(format!("{what} needs NAME=VALUE"))?;
+    let (k, v) = s
+        .split_once('=')
+        .ok_or(format!("{what} needs NAME=VALUE"))?;
+    Ok((k.to_owned(), v.to_owned()))
+}
+
+fn defaults(command: String) -> Options {
+    Options {
+        command,
+        scenario: Scenario::default(),
+        scale: Vec::new(),
+        draws: 1000,
+        seed: 0,
+        lengths: 0.02,
+        others: 0.2,
+        oat_factors: vec![0.8, 1.2],
+        threads: 1,
+        csv: None,
+        record: None,
+        plant: None,
+        controller: None,
+        at: DesignConfiguration::default().q,
+        eps: 1e-6,
+    }
+}
+
+/// Applies option `a`, taking its value from `it`.
+fn option<'a>(
+    o: &mut Options,
+    a: &str,
+    it: &mut impl Iterator<Item = &'a String>,
+) -> Result<(), String> {
+    let path = |s: Option<&String>, what: &str| {
+        s.map(PathBuf::from)
+            .ok_or_else(|| format!("{what} needs a path"))
     };
-    match name {
-        "gamma1" => f.gamma1 = v,
-        "beta1" => f.beta1 = v,
-        "gamma2" => f.gamma2 = v,
-        "beta2" => f.beta2 = v,
-        "e_floor" => f.e_floor = v,
-        "exp_m1" => odd(&mut f.a1, true),
-        "exp_n1" => odd(&mut f.a1, false),
-        "exp_p1" => odd(&mut f.a2, true),
-        "exp_q1" => odd(&mut f.a2, false),
-        "exp_m2" => odd(&mut f.a3, true),
-        "exp_n2" => odd(&mut f.a3, false),
-        "exp_p2" => odd(&mut f.a4, true),
-        "exp_q2" => odd(&mut f.a4, false),
-        "lambda" => g.sliding.lambda = v,
-        "epsilon" => g.sliding.epsilon = v,
-        "boundary_layer" => g.sliding.boundary_layer = v,
-        "kc" => g.kc = [v; 2],
-        "k1" => g.k1 = [v; 3],
-        "k2" => g.k2 = [v; 3],
-        "qs_delta" => g.qs[0] = v,
-        "qs_e" => g.qs[1] = v,
-        "qs_delta_dot" => g.qs[2] = v,
-        "qs_e_dot" => g.qs[3] = v,
-        "rs" => g.rs = v,
-        "qf_qb" => g.qf[0] = v,
-        "qf_qb_dot" => g.qf[1] = v,
-        "qf_sigma" => g.qf[2] = v,
-        "qf_sigma_dot" => g.qf[3] = v,
-        "rf" => g.rf = v,
-        "elastic_compensation" => g.elastic_compensation = v,
-        "tau_max" => g.tau_max = [v; 3],
-        "reanchor" => g.reanchor = v,
-        _ => {
-            let indexed = |prefix: &str, n: usize| {
-                name.strip_prefix(prefix)
-                    .and_then(|i| i.parse::<usize>().ok())
-                    .filter(|i| *i < n)
-            };
-            if let Some(i) = indexed("kc", 3).filter(|i| *i >= 1) {
-                g.kc[i - 1] = v;
-            } else if let Some(i) = indexed("k1_", 3) {
-                g.k1[i] = v;
-            } else if let Some(i) = indexed("k2_", 3) {
-                g.k2[i] = v;
-            } else if let Some(i) = indexed("tau_max", 3) {
-                g.tau_max[i] = v;
-            } else {
-                return Err(format!("unknown gain {name}"));
-            }
+    match a {
+        "--coupling" => {
+            o.scenario.coupling = Coupling::parse(it.next().ok_or("--coupling needs a value")?)?;
         }
+        "--mode" => {
+            let item = mode_item(it.next().ok_or("--mode needs a value")?)?;
+            o.scenario
+                .controller
+                .push(("mode".into(), Value::String(item)));
+        }
+        "--set" => {
+            let (k, v) = pair(it.next(), "--set")?;
+            o.scenario.controller.push((k, value_of(&v)));
+        }
+        "--scale" => {
+            let (k, v) = pair(it.next(), "--scale")?;
+            let f = v.parse::<f64>().map_err(|e| format!("{k}: {e}"))?;
+            let name = k.strip_prefix("nominal_").unwrap_or(&k);
+            o.scale.push((format!("nominal_{name}"), f));
+        }
+        "--draws" => o.draws = num(it.next(), a)? as u64,
+        "--seed" => o.seed = num(it.next(), a)? as u64,
+        "--lengths" => o.lengths = num(it.next(), a)?,
+        "--others" => o.others = num(it.next(), a)?,
+        "--threads" => o.threads = (num(it.next(), a)? as usize).max(1),
+        "--duration" => o.scenario.duration = num(it.next(), a)?,
+        "--step" => o.scenario.step = num(it.next(), a)?,
+        "--factors" => o.oat_factors = numbers(it.next(), a)?,
+        "--eps" => o.eps = num(it.next(), a)?,
+        "--at" => {
+            let v = numbers(it.next(), a)?;
+            o.at = v.try_into().map_err(|_| "--at needs three angles")?;
+        }
+        "--plant" => o.plant = Some(path(it.next(), a)?),
+        "--controller" => o.controller = Some(path(it.next(), a)?),
+        "--csv" => o.csv = Some(it.next().ok_or("--csv needs a path")?.clone()),
+        "--record" => o.record = Some(it.next().ok_or("--record needs a path")?.clone()),
+        _ => return Err(format!("unknown option {a}")),
     }
     Ok(())
-}
-
-fn mode_of(s: &str) -> Result<Mode, String> {
-    Ok(match s {
-        "ifsm" => Mode::Ifsm,
-        "ifsm-nv" => Mode::IfsmNv,
-        "ism" => Mode::Ism,
-        "ism-nv" => Mode::IsmNv,
-        _ => return Err(format!("unknown mode {s}")),
-    })
-}
-
-fn coupling_of(s: &str) -> Result<Coupling, String> {
-    let start = flexrobot::state::initial_state();
-    let jacobi = |controller_start, zero_connectors| Coupling::Jacobi {
-        controller_start,
-        zero_connectors,
-    };
-    Ok(match s {
-        "gauss-seidel" => Coupling::GaussSeidel,
-        "jacobi" => jacobi(start, false),
-        "jacobi-zero" => jacobi(start, true),
-        "controller-first" => jacobi(flexrobot::State::zeros(), false),
-        _ => return Err(format!("unknown coupling {s}")),
-    })
-}
-
-fn param_index(name: &str) -> Result<usize, String> {
-    let name = name.strip_prefix("nominal_").unwrap_or(name);
-    SPECS
-        .iter()
-        .position(|s| s.name == name)
-        .ok_or_else(|| format!("unknown parameter {name}"))
 }
 
 fn parse(args: &[String]) -> Result<Options, String> {
     let mut it = args.iter();
     let command = it
         .next()
-        .ok_or("missing command: single, draws or oat")?
+        .ok_or("missing command: single, draws, oat or eig")?
         .clone();
-    let mut o = Options {
-        command,
-        scenario: Scenario::default(),
-        scale: [1.0; N_PARAMS],
-        draws: 1000,
-        seed: 0,
-        spread: Spread::GOAL,
-        oat_factors: vec![0.8, 1.2],
-        threads: 1,
-        csv: None,
-        record: None,
-        at: flexrobot_control::lqr_design::DesignConfiguration::default().q,
-        eps: 1e-6,
-    };
-    let num = |s: Option<&String>, what: &str| -> Result<f64, String> {
-        s.ok_or(format!("{what} needs a value"))?
-            .parse::<f64>()
-            .map_err(|e| format!("{what}: {e}"))
-    };
-    let pair = |s: Option<&String>, what: &str| -> Result<(String, f64), String> {
-        let s = s.ok_or(format!("{what} needs NAME=VALUE"))?;
-        let (k, v) = s
-            .split_once('=')
-            .ok_or(format!("{what} needs NAME=VALUE"))?;
-        Ok((
-            k.to_string(),
-            v.parse::<f64>().map_err(|e| format!("{k}: {e}"))?,
-        ))
-    };
+    let mut o = defaults(command);
     while let Some(a) = it.next() {
-        match a.as_str() {
-            "--coupling" => {
-                let c = it.next().ok_or("--coupling needs a value")?;
-                o.scenario.coupling = coupling_of(c)?;
-            }
-            "--mode" => o.scenario.mode = mode_of(it.next().ok_or("--mode needs a value")?)?,
-            "--set" => {
-                let (k, v) = pair(it.next(), "--set")?;
-                set_gain(&mut o.scenario.gains, &k, v)?;
-            }
-            "--scale" => {
-                let (k, v) = pair(it.next(), "--scale")?;
-                o.scale[param_index(&k)?] = v;
-            }
-            "--draws" => o.draws = num(it.next(), "--draws")? as u64,
-            "--seed" => o.seed = num(it.next(), "--seed")? as u64,
-            "--lengths" => o.spread.lengths = num(it.next(), "--lengths")?,
-            "--others" => o.spread.others = num(it.next(), "--others")?,
-            "--threads" => o.threads = (num(it.next(), "--threads")? as usize).max(1),
-            "--duration" => o.scenario.duration = num(it.next(), "--duration")?,
-            "--step" => o.scenario.step = num(it.next(), "--step")?,
-            "--factors" => {
-                o.oat_factors = it
-                    .next()
-                    .ok_or("--factors needs A,B,...")?
-                    .split(',')
-                    .map(|x| x.parse::<f64>().map_err(|e| format!("--factors: {e}")))
-                    .collect::<Result<_, _>>()?
-            }
-            "--eps" => o.eps = num(it.next(), "--eps")?,
-            "--at" => {
-                let v: Vec<f64> = it
-                    .next()
-                    .ok_or("--at needs Q0,Q1,Q2")?
-                    .split(',')
-                    .map(|x| x.parse::<f64>().map_err(|e| format!("--at: {e}")))
-                    .collect::<Result<_, _>>()?;
-                o.at = v.try_into().map_err(|_| "--at needs three angles")?;
-            }
-            "--csv" => o.csv = Some(it.next().ok_or("--csv needs a path")?.clone()),
-            "--record" => o.record = Some(it.next().ok_or("--record needs a path")?.clone()),
-            _ => return Err(format!("unknown option {a}")),
-        }
+        option(&mut o, a, &mut it)?;
     }
     Ok(o)
+}
+
+impl Options {
+    fn fmus(&self) -> Result<Fmus, String> {
+        match (&self.plant, &self.controller) {
+            (None, None) => Ok(Fmus::built()),
+            (Some(plant), Some(controller)) => Ok(Fmus::Files {
+                plant: plant.clone(),
+                controller: controller.clone(),
+            }),
+            _ => Err("--plant and --controller go together".into()),
+        }
+    }
+}
+
+/// What a run is given: its label, the nominal factors and values.
+struct Case {
+    label: String,
+    factors: Vec<f64>,
+    nominal: Vec<(String, f64)>,
 }
 
 /// One run: the label, the nominal factors and the scores.
 struct Row {
     label: String,
-    factors: [f64; N_PARAMS],
+    factors: Vec<f64>,
     metrics: Metrics,
 }
 
-fn run(o: &Options, label: String, factors: [f64; N_PARAMS]) -> Result<Row, String> {
-    let s = Scenario {
-        nominal: scaled(&o.scenario.plant, &factors),
-        ..o.scenario
-    };
-    let metrics = s.metrics().map_err(|e| format!("{label}: {e}"))?;
-    Ok(Row {
+/// The case of `factors` on the sampler's parameters (their start values × factors).
+fn case(sampler: &Sampler, label: String, factors: Vec<f64>) -> Case {
+    let nominal = sampler
+        .parameters()
+        .iter()
+        .zip(&factors)
+        .map(|(p, f)| (p.name.clone(), p.start * f))
+        .collect();
+    Case {
         label,
         factors,
+        nominal,
+    }
+}
+
+/// The factors of --scale on the sampler's parameters.
+fn scale_factors(sampler: &Sampler, scale: &[(String, f64)]) -> Result<Vec<f64>, String> {
+    let mut f = vec![1.0; sampler.parameters().len()];
+    for (name, x) in scale {
+        let j = sampler
+            .parameters()
+            .iter()
+            .position(|p| &p.name == name)
+            .ok_or_else(|| format!("unknown parameter {name}"))?;
+        f[j] = *x;
+    }
+    Ok(f)
+}
+
+fn run(lp: &mut Loop, base: &Scenario, c: &Case) -> Result<Row, String> {
+    let s = Scenario {
+        nominal: c.nominal.clone(),
+        ..base.clone()
+    };
+    let metrics = lp.metrics(&s).map_err(|e| format!("{}: {e}", c.label))?;
+    Ok(Row {
+        label: c.label.clone(),
+        factors: c.factors.clone(),
         metrics,
     })
 }
 
-/// Runs `cases` on `threads` threads (each takes every threads-th case), in case order.
-fn run_all(o: &Options, cases: Vec<(String, [f64; N_PARAMS])>) -> Vec<Result<Row, String>> {
-    let n = o.threads.min(cases.len()).max(1);
+/// Runs `cases` on one thread per loop (each takes every n-th case), in case order.
+fn run_all(loops: &mut [Loop], base: &Scenario, cases: &[Case]) -> Vec<Result<Row, String>> {
+    let n = loops.len();
     let mut out: Vec<Option<Result<Row, String>>> = (0..cases.len()).map(|_| None).collect();
     std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..n)
-            .map(|w| {
-                let cases = &cases;
+        let handles: Vec<_> = loops
+            .iter_mut()
+            .enumerate()
+            .map(|(w, lp)| {
                 scope.spawn(move || {
                     (w..cases.len())
                         .step_by(n)
-                        .map(|i| (i, run(o, cases[i].0.clone(), cases[i].1)))
+                        .map(|i| (i, run(lp, base, &cases[i])))
                         .collect::<Vec<_>>()
                 })
             })
@@ -304,20 +310,20 @@ fn line(r: &Row) -> String {
         m.max_tau[0],
         m.max_tau[1],
         m.max_tau[2],
-        m.end
+        m.end()
     )
 }
 
-fn csv(rows: &[Row]) -> String {
+fn csv(rows: &[Row], names: &[String]) -> String {
     let mut s = String::from("label");
-    for p in SPECS {
-        write!(s, ",f_{}", p.name).unwrap();
+    for name in names {
+        write!(s, ",f_{name}").unwrap();
     }
     s.push_str(",tracks,late_e0,late_e1,late_e2,max_q_b,max_sigma1,max_sigma2,max_delta11,max_delta12,max_delta21,max_delta22,max_tau0,max_tau_m1,max_tau_m2,diverged_at,end\n");
     for r in rows {
         let m = &r.metrics;
         write!(s, "{}", r.label).unwrap();
-        for f in r.factors {
+        for f in &r.factors {
             write!(s, ",{f:?}").unwrap();
         }
         write!(s, ",{}", m.tracks() as u8).unwrap();
@@ -328,64 +334,65 @@ fn csv(rows: &[Row]) -> String {
             write!(s, ",{v:?}").unwrap();
         }
         let t = m
-            .end
             .diverged_at()
             .map(|t| format!("{t:?}"))
             .unwrap_or_default();
-        writeln!(s, ",{t},\"{}\"", m.end.to_string().replace('"', "'")).unwrap();
+        writeln!(s, ",{t},\"{}\"", m.end().replace('"', "'")).unwrap();
     }
     s
 }
 
-fn record(o: &Options, path: &str) -> Result<(), String> {
-    let s = Scenario {
-        nominal: scaled(&o.scenario.plant, &o.scale),
-        ..o.scenario
-    };
-    let mut text = String::from("time");
-    for c in flexrobot::state::COORDINATES {
-        write!(text, ",{}", c.name).unwrap();
+/// single --record: every communication point of the run of `s`.
+fn record(lp: &mut Loop, s: &Scenario, path: &str) -> Result<(), String> {
+    let mut names: Vec<String> = flexrobot::state::COORDINATES
+        .iter()
+        .map(|c| c.name.to_owned())
+        .collect();
+    names.extend(
+        flexrobot::state::COORDINATES
+            .iter()
+            .map(|c| c.rate.to_owned()),
+    );
+    names.extend(["qh0", "qh1", "qh2"].map(String::from));
+    let extra: Vec<&str> = names.iter().map(String::as_str).collect();
+    let r = lp.run(s, &extra).map_err(|e| e.to_string())?;
+    // The columns in the file's order: states and rates, torques, errors, q_h.
+    let n = RECORDED.len();
+    let order: Vec<usize> = (n..n + 20)
+        .chain(10..13)
+        .chain(0..3)
+        .chain(n + 20..n + 23)
+        .collect();
+    let mut text = format!(
+        "time,{},tau0,tau_m1,tau_m2,e0,e1,e2,qh0,qh1,qh2\n",
+        names[..20].join(",")
+    );
+    for (k, t) in r.time.iter().enumerate() {
+        write!(text, "{t:?}").unwrap();
+        for &c in &order {
+            write!(text, ",{:?}", r.columns[c][k]).unwrap();
+        }
+        text.push('\n');
     }
-    for c in flexrobot::state::COORDINATES {
-        write!(text, ",{}", c.rate).unwrap();
-    }
-    text.push_str(",tau0,tau_m1,tau_m2,e0,e1,e2,qh0,qh1,qh2\n");
-    let end = s
-        .simulate(|p: &Sample| {
-            write!(text, "{:?}", p.t).unwrap();
-            for v in p.y.iter() {
-                write!(text, ",{v:?}").unwrap();
-            }
-            let c = &p.command;
-            for v in [c.tau0, c.tau_m[0], c.tau_m[1]]
-                .iter()
-                .chain(c.e.iter())
-                .chain(c.qh.iter())
-            {
-                write!(text, ",{v:?}").unwrap();
-            }
-            text.push('\n');
-        })
-        .map_err(|e| e.to_string())?;
     std::fs::write(path, text).map_err(|e| format!("{path}: {e}"))?;
-    eprintln!("recorded to {path}: {end}");
+    eprintln!("recorded to {path}: {}", Metrics::of(&r).end());
     Ok(())
 }
 
-fn summary(rows: &[Row], o: &Options) -> String {
+fn summary(rows: &[Row], o: &Options, names: &[String]) -> String {
     let n = rows.len() as f64;
     let tracks = rows.iter().filter(|r| r.metrics.tracks()).count();
     let completed = rows
         .iter()
-        .filter(|r| r.metrics.end.diverged_at().is_none())
+        .filter(|r| r.metrics.diverged_at().is_none())
         .count();
     let pct = |k: usize| 100.0 * k as f64 / n;
     let mut s = format!(
         "draws {} seed {} spread lengths {} others {}: tracks {tracks} ({:.1} %), completed {completed} ({:.1} %)\n",
         rows.len(),
         o.seed,
-        o.spread.lengths,
-        o.spread.others,
+        o.lengths,
+        o.others,
         pct(tracks),
         pct(completed)
     );
@@ -409,10 +416,12 @@ fn summary(rows: &[Row], o: &Options) -> String {
             0.0
         }
     };
-    let mut c: Vec<(f64, &str)> = (0..N_PARAMS)
-        .map(|j| {
+    let mut c: Vec<(f64, &str)> = names
+        .iter()
+        .enumerate()
+        .map(|(j, name)| {
             let x: Vec<f64> = rows.iter().map(|r| r.factors[j]).collect();
-            (corr(&x, &fail), SPECS[j].name)
+            (corr(&x, &fail), name.as_str())
         })
         .collect();
     c.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
@@ -437,60 +446,108 @@ fn summary(rows: &[Row], o: &Options) -> String {
     s
 }
 
+fn eig(o: &Options) -> Result<(), String> {
+    let mut s = o.scenario.clone();
+    let description = cosim::Description::parse(
+        &model_description::model_description_xml(fmu_controller::variables::info())
+            .map_err(|e| e.to_string())?,
+    )
+    .map_err(|e| e.to_string())?;
+    let sampler = Sampler::new(&description, "nominal_", 0.0, &[]).map_err(|e| e.to_string())?;
+    s.nominal = case(&sampler, String::new(), scale_factors(&sampler, &o.scale)?).nominal;
+    let a = Analysis::of_scenario(&s)?;
+    let modes = closed_loop_modes(&a, o.at, o.eps).map_err(|e| e.to_string())?;
+    let mut out = std::io::stdout().lock();
+    for m in modes {
+        let mut order: Vec<usize> = (0..m.shares.len()).collect();
+        order.sort_by(|a, b| m.shares[*b].total_cmp(&m.shares[*a]));
+        let mut text = format!(
+            "Re {:+10.3} 1/s  Im {:9.3} rad/s ",
+            m.lambda.re,
+            m.frequency()
+        );
+        for i in order.iter().take(4) {
+            write!(text, " {} {:.2}", LoopMode::coordinate(*i), m.shares[*i]).unwrap();
+        }
+        let _ = writeln!(out, "{text}");
+    }
+    Ok(())
+}
+
+/// The cases of a command on the controller's nominal_* parameters.
+fn cases(o: &Options, sampler: &Sampler) -> Result<Vec<Case>, String> {
+    Ok(match o.command.as_str() {
+        "single" => vec![case(
+            sampler,
+            "single".into(),
+            scale_factors(sampler, &o.scale)?,
+        )],
+        "draws" => (0..o.draws)
+            .map(|i| {
+                case(
+                    sampler,
+                    format!("draw{i}"),
+                    sampler.draw(o.seed, i, 0).factors,
+                )
+            })
+            .collect(),
+        "oat" => {
+            let n = sampler.parameters().len();
+            let mut cases = vec![case(sampler, "exact".into(), vec![1.0; n])];
+            for (j, p) in sampler.parameters().iter().enumerate() {
+                for f in &o.oat_factors {
+                    let mut x = vec![1.0; n];
+                    x[j] = *f;
+                    let name = p.name.strip_prefix("nominal_").unwrap_or(&p.name);
+                    cases.push(case(sampler, format!("{name}x{f}"), x));
+                }
+            }
+            cases
+        }
+        c => return Err(format!("unknown command {c}: single, draws, oat or eig")),
+    })
+}
+
 fn main_() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let o = parse(&args)?;
+    if o.command == "eig" {
+        return eig(&o);
+    }
     let t0 = std::time::Instant::now();
-    let rows: Vec<Row> = match o.command.as_str() {
-        "single" => {
-            if let Some(path) = &o.record {
-                record(&o, path)?;
-            }
-            vec![run(&o, "single".into(), o.scale)?]
-        }
-        "draws" => {
-            let cases = (0..o.draws)
-                .map(|i| (format!("draw{i}"), factors(o.seed, i, &o.spread)))
-                .collect();
-            run_all(&o, cases).into_iter().collect::<Result<_, _>>()?
-        }
-        "eig" => {
-            let s = Scenario {
-                nominal: scaled(&o.scenario.plant, &o.scale),
-                ..o.scenario
-            };
-            let modes = closed_loop_modes(&s, o.at, o.eps).map_err(|e| e.to_string())?;
-            for m in modes {
-                let mut order: Vec<usize> = (0..m.shares.len()).collect();
-                order.sort_by(|a, b| m.shares[*b].total_cmp(&m.shares[*a]));
-                let mut text = format!(
-                    "Re {:+10.3} 1/s  Im {:9.3} rad/s ",
-                    m.lambda.re,
-                    m.frequency()
-                );
-                for i in order.iter().take(4) {
-                    write!(text, " {} {:.2}", LoopMode::coordinate(*i), m.shares[*i]).unwrap();
-                }
-                let _ = writeln!(std::io::stdout(), "{text}");
-            }
-            return Ok(());
-        }
-        "oat" => {
-            let mut cases = vec![("exact".to_string(), [1.0; N_PARAMS])];
-            for (j, p) in SPECS.iter().enumerate() {
-                for f in &o.oat_factors {
-                    let mut x = [1.0; N_PARAMS];
-                    x[j] = *f;
-                    cases.push((format!("{}x{f}", p.name), x));
-                }
-            }
-            run_all(&o, cases).into_iter().collect::<Result<_, _>>()?
-        }
-        c => return Err(format!("unknown command {c}: single, draws or oat")),
-    };
+    let fmus = o.fmus()?;
+    let threads = if o.command == "single" { 1 } else { o.threads };
+    let mut loops = (0..threads)
+        .map(|_| Loop::new(&fmus))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| e.to_string())?;
+    let unit = [("m".to_owned(), o.lengths)];
+    let sampler = Sampler::new(loops[0].controller(), "nominal_", o.others, &unit)
+        .map_err(|e| e.to_string())?;
+    let names: Vec<String> = sampler
+        .parameters()
+        .iter()
+        .map(|p| {
+            p.name
+                .strip_prefix("nominal_")
+                .unwrap_or(&p.name)
+                .to_owned()
+        })
+        .collect();
+    let cases = cases(&o, &sampler)?;
+    if let (Some(path), "single") = (&o.record, o.command.as_str()) {
+        let s = Scenario {
+            nominal: cases[0].nominal.clone(),
+            ..o.scenario.clone()
+        };
+        record(&mut loops[0], &s, path)?;
+    }
+    let rows: Vec<Row> = run_all(&mut loops, &o.scenario, &cases)
+        .into_iter()
+        .collect::<Result<_, _>>()?;
     let mut out = std::io::stdout().lock();
     if o.command == "draws" {
-        let _ = write!(out, "{}", summary(&rows, &o));
+        let _ = write!(out, "{}", summary(&rows, &o, &names));
     } else {
         for r in &rows {
             let _ = writeln!(out, "{}", line(r));
@@ -498,7 +555,7 @@ fn main_() -> Result<(), String> {
     }
     let _ = writeln!(out, "wall {:.1} s", t0.elapsed().as_secs_f64());
     if let Some(path) = &o.csv {
-        std::fs::write(path, csv(&rows)).map_err(|e| format!("{path}: {e}"))?;
+        std::fs::write(path, csv(&rows, &names)).map_err(|e| format!("{path}: {e}"))?;
     }
     Ok(())
 }
