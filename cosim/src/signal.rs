@@ -25,9 +25,9 @@ pub enum Signal {
     Sine {
         /// Per input.
         amplitude: Vec<f64>,
-        /// Angular frequency [rad/s], per input.
+        /// Angular frequency \[rad/s\], per input.
         omega: Vec<f64>,
-        /// Phase [rad], per input.
+        /// Phase \[rad\], per input.
         phase: Vec<f64>,
         /// Per input.
         offset: Vec<f64>,

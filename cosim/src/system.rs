@@ -60,7 +60,7 @@ pub enum Connectors {
 /// The experiment of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Experiment {
-    /// t_0 [s].
+    /// t_0 \[s\].
     pub start_time: f64,
     /// The stop time handed to `fmi2SetupExperiment` (`None`: not defined).
     pub stop_time: Option<f64>,
@@ -72,7 +72,7 @@ pub struct Experiment {
 pub struct RunSpec {
     /// The experiment; `stop_time` is where the run stops.
     pub experiment: Experiment,
-    /// The communication step h [s]; (stop − start) must be a multiple of it.
+    /// The communication step h \[s\]; (stop − start) must be a multiple of it.
     pub step: f64,
     /// Start values and parameters: (member, variable name, value), set before
     /// Initialization Mode.
