@@ -330,7 +330,11 @@ impl System {
             .map(|r| self.resolve(r))
             .collect::<Result<_, _>>()?;
         let mut time = Vec::with_capacity(rows);
-        let mut columns = vec![Vec::with_capacity(rows); record.len()];
+        // One allocation per column (`vec![v; n]` clones, and a clone does not keep the
+        // capacity: the columns would grow while recording).
+        let mut columns: Vec<Vec<f64>> = (0..record.len())
+            .map(|_| Vec::with_capacity(rows))
+            .collect();
         let signals = std::mem::take(&mut spec.signals);
         let started = self.start(&spec, signals, &record);
         let mut stop = started.err();
