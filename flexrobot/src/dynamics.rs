@@ -163,8 +163,8 @@ impl Robot {
     }
 
     /// [`Self::derivative`] after [`Self::check_domain`], at time t: the right-hand side
-    /// that the plant FMU and `spacerobot_study::scenario` integrate, its error the message a
-    /// failed step reports ("at t = … s: …", naming the variable).
+    /// that the plant FMU (and the linearisation of `spacerobot_study`) integrate, its error
+    /// the message a failed step reports ("at t = … s: …", naming the variable).
     #[inline]
     pub fn checked_derivative(&self, t: f64, y: &State, u: &Inputs) -> Result<State, String> {
         self.check_domain(y)
