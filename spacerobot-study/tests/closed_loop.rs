@@ -4,11 +4,12 @@
 //! fmu-plant -p fmu-controller`.
 
 use spacerobot_scores::THRESHOLD;
-use spacerobot_study::study::{Fmus, Loop, Metrics, Scenario};
+use spacerobot_study::study::{Metrics, Scenario};
+
+mod common;
 
 fn run(mode: &str) -> Metrics {
-    Loop::new(&Fmus::built())
-        .expect("the built FMUs")
+    common::engine()
         .metrics(&Scenario::default().with_mode(mode))
         .unwrap()
 }

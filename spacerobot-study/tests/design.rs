@@ -12,11 +12,10 @@ use flexrobot::{Params, Robot};
 use flexrobot_control::controller::{Controller, Mode};
 use flexrobot_control::gains::{ControllerError, ControllerGains};
 use flexrobot_control::lqr_design::{DesignConfiguration, LqrGains};
-use spacerobot_study::study::{Coupling, Fmus, Loop, Metrics, RECORDED, Scenario};
+use spacerobot_study::study::{Coupling, Loop, Metrics, RECORDED, Scenario};
 
-fn engine() -> Loop {
-    Loop::new(&Fmus::built()).expect("the built FMUs")
-}
+mod common;
+use common::engine;
 
 fn design(gains: ControllerGains, c: &DesignConfiguration) -> Result<Controller, ControllerError> {
     Controller::new(Mode::Ifsm, Robot::new(Params::default()).unwrap(), gains, c)

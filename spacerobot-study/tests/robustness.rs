@@ -8,11 +8,10 @@
 use cosim::Value;
 use cosim::sampling::Sampler;
 use flexrobot::params::SPECS;
-use spacerobot_study::study::{Fmus, Loop, Metrics, Scenario};
+use spacerobot_study::study::{Loop, Metrics, Scenario};
 
-fn engine() -> Loop {
-    Loop::new(&Fmus::built()).expect("the built FMUs")
-}
+mod common;
+use common::engine;
 
 /// nominal_`name` at `factor` × its default (the plant's value).
 fn one_scaled(name: &str, factor: f64) -> Vec<(String, f64)> {
