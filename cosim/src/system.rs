@@ -63,7 +63,7 @@ pub enum Connectors {
 /// The experiment of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Experiment {
-    /// t_0 [s].
+    /// t_0 \[s\].
     pub start_time: f64,
     /// The stop time handed to `fmi2SetupExperiment` (`None`: not defined).
     pub stop_time: Option<f64>,
@@ -75,7 +75,7 @@ pub struct Experiment {
 pub struct RunSpec {
     /// The experiment; `stop_time` is where the run stops.
     pub experiment: Experiment,
-    /// The communication step h [s]; (stop − start) must be a multiple of it.
+    /// The communication step h \[s\]; (stop − start) must be a multiple of it.
     pub step: f64,
     /// Start values and parameters: (member, variable name, value), set before
     /// Initialization Mode.
@@ -333,7 +333,11 @@ impl System {
             .map(|r| self.resolve(r))
             .collect::<Result<_, _>>()?;
         let mut time = Vec::with_capacity(rows);
-        let mut columns = vec![Vec::with_capacity(rows); record.len()];
+        // One allocation per column (`vec![v; n]` clones, and a clone does not keep the
+        // capacity: the columns would grow while recording).
+        let mut columns: Vec<Vec<f64>> = (0..record.len())
+            .map(|_| Vec::with_capacity(rows))
+            .collect();
         let signals = std::mem::take(&mut spec.signals);
         let started = self.start(&spec, signals, &record);
         let mut stop = started.err();
