@@ -24,8 +24,8 @@ What is compared, and why the tolerances are what they are:
   To show that the difference to our master IS that coupling, `jacobi()` below repeats
   it in a plain FMPy loop (start from zeros like FMPy, or from the initial outputs like
   ecos), with the importers' own clock, t accumulated step by step: the native engine's
-  Jacobi coupling (t_k = k h, tests/test_engine.py) differs from it by 1.3e-12 rad after
-  10 s, so this emulation, which checks the importers to 1e-12, stays theirs. FMPy's SSP
+  Jacobi coupling (t_k = k h, tests/test_engine.py) differs from it in the last digits
+  (docs/INTEROP.md), more than the importers are checked to, so this emulation stays theirs. FMPy's SSP
   run and ecos (from the .ssp and from a structure built in code) each reproduce their
   emulation to 1e-12 rad (bit for bit: docs/INTEROP.md, "Coupling").
 

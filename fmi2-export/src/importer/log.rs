@@ -1,7 +1,7 @@
 //! The log lines an FMU sends to its importer's logger callback, captured per instance.
 //!
 //! The callback itself is C (`logger.c`: the FMI 2.0 logger is variadic, printf-style); it
-//! formats the message and calls [`fmi2_export_importer_log_line`] with the
+//! formats the message and calls [`importer_log_line_of_fmi2_export`] with the
 //! `componentEnvironment` the instance was created with, which is that instance's
 //! [`LogSink`]. A line is kept in the sink until the importer takes it.
 
@@ -75,7 +75,7 @@ impl LogSink {
 
 unsafe extern "C" {
     /// The variadic logger of `logger.c`, passed to `fmi2Instantiate`.
-    pub(super) fn fmi2_export_importer_logger(
+    pub(super) fn importer_logger_of_fmi2_export(
         env: f::fmi2ComponentEnvironment,
         instance: f::fmi2String,
         status: f::fmi2Status,
@@ -88,7 +88,7 @@ unsafe extern "C" {
 /// Called by `logger.c` with a formatted line; `env` is the instance's [`LogSink`].
 /// Never unwinds into C: a panic (none is expected) drops the line.
 #[unsafe(no_mangle)]
-extern "C" fn fmi2_export_importer_log_line(
+extern "C" fn importer_log_line_of_fmi2_export(
     env: *mut c_void,
     instance: *const c_char,
     status: f::fmi2Status,

@@ -215,7 +215,7 @@ impl Library {
         );
         let sink = how.sink.clone().unwrap_or_default();
         let callbacks = f::fmi2CallbackFunctions {
-            logger: Some(log::fmi2_export_importer_logger),
+            logger: Some(log::importer_logger_of_fmi2_export),
             allocateMemory: Some(calloc),
             freeMemory: Some(free),
             stepFinished: None,
