@@ -1,9 +1,10 @@
 //! The log lines an FMU sends to its importer's logger callback, captured per instance.
 //!
 //! The callback itself is C (`logger.c`: the FMI 2.0 logger is variadic, printf-style); it
-//! formats the message and calls [`importer_log_line_of_fmi2_export`] with the
-//! `componentEnvironment` the instance was created with, which is that instance's
-//! [`LogSink`]. A line is kept in the sink until the importer takes it.
+//! formats the message and calls the function the instance's `componentEnvironment`, a
+//! [`LogSink`], starts with ([`log_line`]): a pointer handed over at run time, not a
+//! symbol, so that no FMU built beside the importer exports it. A line is kept in the sink
+//! until the importer takes it.
 
 use crate::fmi_sys::fmi2 as f;
 use std::ffi::{CStr, c_char, c_void};
@@ -39,11 +40,34 @@ pub fn status_name(status: i32) -> String {
         .map_or_else(|| status.to_string(), |s| (*s).to_owned())
 }
 
+/// What `logger.c` calls with a formatted line.
+type LineFn =
+    extern "C" fn(*mut c_void, *const c_char, f::fmi2Status, *const c_char, *const c_char);
+
 /// Where the lines of an instance go; its address is the instance's
 /// `componentEnvironment`, so the instance holds it (in an `Arc`) until it is freed.
-#[derive(Debug, Default)]
+/// `logger.c` reads its first field, the function to call (`repr(C)`).
+#[repr(C)]
 pub struct LogSink {
+    log: LineFn,
     lines: Mutex<Vec<LogLine>>,
+}
+
+impl Default for LogSink {
+    fn default() -> Self {
+        Self {
+            log: log_line,
+            lines: Mutex::default(),
+        }
+    }
+}
+
+impl std::fmt::Debug for LogSink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LogSink")
+            .field("lines", &self.lines)
+            .finish()
+    }
 }
 
 impl LogSink {
@@ -87,8 +111,7 @@ unsafe extern "C" {
 
 /// Called by `logger.c` with a formatted line; `env` is the instance's [`LogSink`].
 /// Never unwinds into C: a panic (none is expected) drops the line.
-#[unsafe(no_mangle)]
-extern "C" fn importer_log_line_of_fmi2_export(
+extern "C" fn log_line(
     env: *mut c_void,
     instance: *const c_char,
     status: f::fmi2Status,
@@ -111,17 +134,8 @@ extern "C" fn importer_log_line_of_fmi2_export(
             category: text(category),
             message: text(message),
         };
-        if env.is_null() {
-            eprintln!(
-                "[{}] {}: {}",
-                line.instance,
-                line.status_name(),
-                line.message
-            );
-        } else {
-            // SAFETY: a non-NULL `env` is the `LogSink` this importer gave the instance,
-            // held by the instance until after fmi2FreeInstance.
-            unsafe { &*(env as *const LogSink) }.push(line);
-        }
+        // SAFETY: `logger.c` calls this only with a non-NULL `env`, the `LogSink` this
+        // importer gave the instance, held by the instance until after fmi2FreeInstance.
+        unsafe { &*(env as *const LogSink) }.push(line);
     });
 }

@@ -1,13 +1,16 @@
 /* The importer's fmi2CallbackLogger: formats the FMU's printf-style message (the callback
  * is variadic, which stable Rust cannot define) and hands the line to Rust
  * (fmi2_export::importer::log), with the componentEnvironment the instance was given.
- * No name here starts with fmi2: an FMU built beside the importer must not export them
- * (fmi2-exports.map keeps fmi2*). */
+ * It finds Rust through the environment (a LogSink starts with the function to call), not
+ * through a symbol: an FMU built beside the importer then exports nothing of it. */
 #include <stdarg.h>
 #include <stdio.h>
 
-void importer_log_line_of_fmi2_export(void *env, const char *instance, unsigned int status,
-                                   const char *category, const char *message);
+/* The start of fmi2_export::importer::LogSink (repr(C)): the function to hand a line to. */
+typedef struct {
+    void (*log)(void *env, const char *instance, unsigned int status, const char *category,
+                const char *message);
+} Sink;
 
 void importer_logger_of_fmi2_export(void *env, const char *instance, unsigned int status,
                                  const char *category, const char *message, ...) {
@@ -20,5 +23,9 @@ void importer_logger_of_fmi2_export(void *env, const char *instance, unsigned in
         vsnprintf(line, sizeof line, message, args);
     }
     va_end(args);
-    importer_log_line_of_fmi2_export(env, instance, status, category, line);
+    if (env == NULL) {
+        fprintf(stderr, "[%s] %s\n", instance ? instance : "", line);
+    } else {
+        ((Sink *)env)->log(env, instance, status, category, line);
+    }
 }
