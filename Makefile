@@ -194,5 +194,5 @@ fuzz-cmin: fuzz-build
 	done
 
 clean:
-	rm -rf dist out $(VENV) .tools  # not a TOOLS outside the clone: it is the machine's
+	rm -rf dist out $(VENV) .tools python/spacerobot/_engine.*.so  # not a TOOLS outside the clone: it is the machine's
 	$(CARGO) clean
