@@ -166,3 +166,18 @@ def test_our_controller_drives_the_independent_rigid_plant(plant_fmu, controller
     settles = convergence_time(rigid.time, rigid["e2"])
     print(f"rigid plant vs ours at s = 1000: {gap:.2e} rad; late error {e} rad; |e2| < 0.0199 from {settles} s")
     assert max(e) < THRESHOLD, e
+
+
+@pytest.mark.parametrize("pair", ["pd", "rigid"])
+def test_the_native_engine_runs_the_third_party_fmus_as_fmpy_does(plant_fmu, controller_fmu, pd_fmu, rigid_fmu, pair):
+    """pythonfmu FMUs (Python behind a C shim that reads its resources folder, so the engine's
+    resources URI must be right) on the native engine: the same numbers bit for bit as FMPy's loop."""
+    plant, controller = (plant_fmu, pd_fmu) if pair == "pd" else (rigid_fmu, controller_fmu)
+    record = ["q0", "q1", "q2", "tau0", "tau_m1", "tau_m2"]
+    runs = []
+    for engine in ("native", "fmpy"):
+        with Master(plant, controller, quiet=True, engine=engine) as m:
+            runs.append(m.run(stop_time=2.0, step=1e-3, record=record))
+    assert runs[0].engine == "native" and all(r.outcome.ok for r in runs), [str(r.outcome) for r in runs]
+    for name in ["time", *record]:
+        assert np.array_equal(runs[0][name], runs[1][name]), name
