@@ -98,12 +98,12 @@ class Session:
         self.runs = 0
         self.closed = False
 
-    def run(self, **kw) -> Result:
+    def run(self, *args, **kw) -> Result:
         """One co-simulation on the reused instances; the arguments of `Master.run()` (but `reuse`)."""
         if self.closed:
             raise RuntimeError("the session is closed")
         self.runs += 1
-        return self.master._run(self, **kw)
+        return self.master._run(self, *args, **kw)
 
     @property
     def instantiations(self):

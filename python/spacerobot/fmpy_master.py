@@ -244,7 +244,7 @@ class Session:
         """One co-simulation on the reused instances; the arguments of `Master.run()` (but `reuse`)."""
         if self.closed:
             raise RuntimeError("the session is closed")
-        return run(self.master, self, *args, **kw)
+        return self.master._run(self, *args, **kw)
 
     def _begin(self, echo_log):
         self.logger.lines = []
@@ -309,21 +309,23 @@ class _Stop(Exception):
 def run(
     master,
     session,
-    stop_time=10.0,
-    step=1e-3,
-    start_time=0.0,
-    start_values=None,
-    record=(),
-    disturbance=None,
-    disturbance_inputs=("d0", "d1", "d2"),
-    signals=None,
-    bounds=None,
-    tolerance=None,
-    logging_on=False,
-    echo_log=False,
-    decimate=1,
+    *,
+    stop_time,
+    step,
+    start_time,
+    start_values,
+    record,
+    disturbance,
+    disturbance_inputs,
+    signals,
+    bounds,
+    tolerance,
+    logging_on,
+    echo_log,
+    decimate,
 ) -> Result:
-    """One run of `master`'s pair through FMPy (`session`: reused instances, or None)."""
+    """One run of `master`'s pair through FMPy (`session`: reused instances, or None); the
+    arguments of `Master.run` (where their defaults are), all given."""
     wall0 = time.perf_counter()
     start_values = start_values or {}
     n_steps = int(round((stop_time - start_time) / step))
