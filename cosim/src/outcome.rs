@@ -89,12 +89,12 @@ impl Outcome {
     /// A failed FMI call of `member` at `time`: the message is the member's last log line
     /// that is not "ok" (else its last line, else the call), and the variable is the one
     /// of `names` that the message names first.
-    pub(crate) fn of_call(
+    pub(crate) fn of_call<'a>(
         e: &CallError,
         time: f64,
         member: &str,
         log: Vec<LogLine>,
-        names: &[String],
+        names: impl IntoIterator<Item = &'a str>,
     ) -> Self {
         let message = log
             .iter()
@@ -154,14 +154,14 @@ impl std::fmt::Display for Outcome {
 
 /// The name among `names` that occurs first in `text` as a whole word (not inside a
 /// longer name, nor inside `der(...)`); at equal positions the longest.
-pub fn named_in(text: &str, names: &[String]) -> Option<String> {
+pub fn named_in<'a>(text: &str, names: impl IntoIterator<Item = &'a str>) -> Option<String> {
     let word = |c: char| c.is_alphanumeric() || c == '_';
     let mut best: Option<(usize, &str)> = None;
     for name in names {
         if name.is_empty() {
             continue;
         }
-        for (at, _) in text.match_indices(name.as_str()) {
+        for (at, _) in text.match_indices(name) {
             let before = text[..at].chars().next_back();
             let after = text[at + name.len()..].chars().next();
             let whole = !before.is_some_and(|c| word(c) || c == '(')
@@ -184,19 +184,19 @@ mod tests {
 
     #[test]
     fn the_first_whole_word_name_is_found() {
-        let names: Vec<String> = ["q0", "q0_dot", "q_b", "e0"].map(String::from).to_vec();
+        let names = ["q0", "q0_dot", "q_b", "e0"];
         assert_eq!(
-            named_in("q0_dot = nan at 3 s", &names).as_deref(),
+            named_in("q0_dot = nan at 3 s", names).as_deref(),
             Some("q0_dot")
         );
         assert_eq!(
-            named_in("|q_b| > 0.5 (and q0)", &names).as_deref(),
+            named_in("|q_b| > 0.5 (and q0)", names).as_deref(),
             Some("q_b")
         );
         assert_eq!(
-            named_in("der(q0) left; e0 too", &names).as_deref(),
+            named_in("der(q0) left; e0 too", names).as_deref(),
             Some("e0")
         );
-        assert_eq!(named_in("nothing here", &names), None);
+        assert_eq!(named_in("nothing here", names), None);
     }
 }

@@ -147,7 +147,6 @@ struct Member {
     name: String,
     slave: Option<Slave>,
     logging_on: bool,
-    names: Vec<String>,
     elapsed: Duration,
     instantiations: usize,
     resets: usize,
@@ -211,12 +210,6 @@ impl System {
         let members = members
             .into_iter()
             .map(|(name, fmu)| Member {
-                names: fmu
-                    .description()
-                    .variables
-                    .iter()
-                    .map(|v| v.name.clone())
-                    .collect(),
                 name,
                 slave: None,
                 logging_on: false,
@@ -310,7 +303,8 @@ impl System {
     }
 
     fn variable_index(&self, m: usize, name: &str) -> Option<usize> {
-        self.members[m].names.iter().position(|n| n == name)
+        let variables = &self.members[m].fmu.description().variables;
+        variables.iter().position(|v| v.name == name)
     }
 
     fn variable(&self, m: usize, v: usize) -> &Variable {
@@ -424,48 +418,39 @@ impl System {
 
     /// The value of a variable by name (see [`System::resolve`]).
     pub fn get(&mut self, name: &str) -> Result<Value, EngineError> {
-        self.on_variable(name, |slave, _, var| value::get(slave, var))
+        let (m, v) = self.resolve(name)?;
+        let var = self.variable(m, v).clone();
+        self.on_member(m, |slave| value::get(slave, &var))
     }
 
     /// Sets a variable by name, typed from its declaration.
     pub fn set(&mut self, name: &str, value: &Value) -> Result<(), EngineError> {
         let (m, v) = self.resolve(name)?;
-        let typed = value::typed(&self.members[m].name, self.variable(m, v), value)?;
-        self.on_variable(name, |slave, _, var| value::put(slave, var.vr, &typed))
+        let var = self.variable(m, v);
+        let (vr, typed) = (var.vr, value::typed(&self.members[m].name, var, value)?);
+        self.on_member(m, |slave| value::put(slave, vr, &typed))
     }
 
-    /// `f` on the instance that has the variable `name`, and the variable; a failed call
-    /// is an error that carries the member's log.
-    fn on_variable<T>(
+    /// `f` on member `m`'s instance; a failed call is an error that carries its log.
+    fn on_member<T>(
         &mut self,
-        name: &str,
-        f: impl FnOnce(&mut Slave, &str, &Variable) -> Result<T, CallError>,
+        m: usize,
+        f: impl FnOnce(&mut Slave) -> Result<T, CallError>,
     ) -> Result<T, EngineError> {
-        let (m, v) = self.resolve(name)?;
-        let var = self.variable(m, v).clone();
         let member = &mut self.members[m];
         let slave = member
             .slave
             .as_mut()
             .ok_or_else(|| usage(format!("{} is not instantiated", member.name)))?;
-        f(slave, &member.name, &var).map_err(|e| call_error(&self.sink, member, e))
+        f(slave).map_err(|e| call_error(&self.sink, member, e))
     }
 
     /// The FMU state of every member (`fmi2GetFMUstate`), with the system's time.
     pub fn save_state(&mut self) -> Result<SavedState, EngineError> {
         let (k, t) = self.position()?;
-        let mut ids = Vec::with_capacity(self.members.len());
-        for member in &mut self.members {
-            let slave = member
-                .slave
-                .as_mut()
-                .ok_or_else(|| usage("not instantiated"))?;
-            ids.push(
-                slave
-                    .get_state()
-                    .map_err(|e| call_error(&self.sink, member, e))?,
-            );
-        }
+        let ids = (0..self.members.len())
+            .map(|m| self.on_member(m, Slave::get_state))
+            .collect::<Result<_, _>>()?;
         let clock = self.active.as_ref().expect("active").clock;
         Ok(SavedState { ids, k, t, clock })
     }
@@ -473,14 +458,8 @@ impl System {
     /// Restores what [`System::save_state`] saved (`fmi2SetFMUstate`).
     pub fn restore_state(&mut self, state: &SavedState) -> Result<(), EngineError> {
         self.position()?;
-        for (member, &id) in self.members.iter_mut().zip(&state.ids) {
-            let slave = member
-                .slave
-                .as_mut()
-                .ok_or_else(|| usage("not instantiated"))?;
-            slave
-                .set_state(id)
-                .map_err(|e| call_error(&self.sink, member, e))?;
+        for (m, &id) in state.ids.iter().enumerate() {
+            self.on_member(m, |slave| slave.set_state(id))?;
         }
         if let Some(a) = &mut self.active {
             (a.k, a.t, a.clock) = (state.k, state.t, state.clock);
@@ -490,11 +469,9 @@ impl System {
 
     /// Frees what [`System::save_state`] saved (`fmi2FreeFMUstate`).
     pub fn free_state(&mut self, state: SavedState) -> Result<(), EngineError> {
-        for (member, id) in self.members.iter_mut().zip(state.ids) {
-            if let Some(slave) = member.slave.as_mut() {
-                slave
-                    .free_state(id)
-                    .map_err(|e| call_error(&self.sink, member, e))?;
+        for (m, &id) in state.ids.iter().enumerate() {
+            if self.members[m].slave.is_some() {
+                self.on_member(m, |slave| slave.free_state(id))?;
             }
         }
         Ok(())
@@ -615,9 +592,7 @@ impl System {
             member.slave = None;
         }
         if let Some(slave) = member.slave.as_mut() {
-            let t0 = Instant::now();
-            let reset = slave.reset();
-            member.elapsed += t0.elapsed();
+            let reset = timed(self.timing, &mut member.elapsed, || slave.reset());
             if reset.is_ok() {
                 member.resets += 1;
                 return Ok(());
@@ -625,52 +600,46 @@ impl System {
             member.slave = None;
         }
         let member = &mut self.members[m];
-        let t0 = Instant::now();
-        let slave = member
-            .fmu
-            .instantiate_into(&member.name, logging_on, sink)
-            .map_err(|e| Stop::Instantiate {
-                member: m,
-                message: e.to_string(),
-            });
-        member.elapsed += t0.elapsed();
-        member.slave = Some(slave?);
+        let (fmu, name) = (&member.fmu, &member.name);
+        let slave = timed(self.timing, &mut member.elapsed, || {
+            fmu.instantiate_into(name, logging_on, sink)
+        })
+        .map_err(|e| Stop::Instantiate {
+            member: m,
+            message: e.to_string(),
+        })?;
+        member.slave = Some(slave);
         member.logging_on = logging_on;
         member.instantiations += 1;
         Ok(())
     }
 
-    /// Member `m`'s FMI call, timed; a warning is not a failure.
+    /// Member `m`'s FMI call, timed if timing is on; a warning is not a failure.
     fn call<T>(
         &mut self,
         m: usize,
         f: impl FnOnce(&mut Slave) -> Result<T, CallError>,
     ) -> Result<Option<T>, Stop> {
-        if !self.timing {
-            return self.quick(m, f);
-        }
-        let t0 = Instant::now();
-        let r = self.quick(m, f);
-        self.members[m].elapsed += t0.elapsed();
-        r
-    }
-
-    /// Member `m`'s FMI call, not timed (the exchange's get and set calls).
-    fn quick<T>(
-        &mut self,
-        m: usize,
-        f: impl FnOnce(&mut Slave) -> Result<T, CallError>,
-    ) -> Result<Option<T>, Stop> {
+        let on = self.timing;
         let member = &mut self.members[m];
         let slave = member.slave.as_mut().ok_or_else(|| Stop::Instantiate {
             member: m,
             message: format!("{} is not instantiated", member.name),
         })?;
-        match f(slave) {
-            Ok(x) => Ok(Some(x)),
-            Err(CallError::Status { status, .. }) if status == WARNING => Ok(None),
-            Err(error) => Err(Stop::Call { member: m, error }),
-        }
+        tolerated(m, timed(on, &mut member.elapsed, || f(slave)))
+    }
+
+    /// Member `m`'s FMI call, never timed (the exchange's set calls and the other-typed
+    /// wires: a clock read costs as much as one of them).
+    fn quick<T>(
+        &mut self,
+        m: usize,
+        f: impl FnOnce(&mut Slave) -> Result<T, CallError>,
+    ) -> Result<Option<T>, Stop> {
+        let on = std::mem::replace(&mut self.timing, false);
+        let r = self.call(m, f);
+        self.timing = on;
+        r
     }
 
     fn initial_exchange(&mut self, t: f64) -> Result<(), Stop> {
@@ -745,7 +714,7 @@ impl System {
                 ))));
             }
             let slave = self.members[m].slave.as_mut().expect("instantiated");
-            exchanged(m, slave.set_real(&f.vrs, &f.values))?;
+            tolerated(m, slave.set_real(&f.vrs, &f.values))?;
         }
         Ok(())
     }
@@ -754,17 +723,15 @@ impl System {
         let plan = &mut self.active.as_mut().expect("a run is active").plan;
         let (vrs, values) = (&plan.read_vrs[m], &mut plan.read_values[m]);
         if !vrs.is_empty() {
+            // Timed: a controller computes its outputs here (direct feedthrough).
             let member = &mut self.members[m];
             let slave = member.slave.as_mut().expect("instantiated");
-            if self.timing {
-                // Timed: a controller computes its outputs here (direct feedthrough).
-                let t0 = Instant::now();
-                let r = slave.get_real(vrs, values);
-                member.elapsed += t0.elapsed();
-                exchanged(m, r)?;
-            } else {
-                exchanged(m, slave.get_real(vrs, values))?;
-            }
+            tolerated(
+                m,
+                timed(self.timing, &mut member.elapsed, || {
+                    slave.get_real(vrs, values)
+                }),
+            )?;
         }
         // x · 0 is NaN exactly for a NaN or an infinity: one branch for the whole buffer.
         let all_finite = values.iter().fold(0.0, |acc, x| acc + x * 0.0) == 0.0;
@@ -804,7 +771,7 @@ impl System {
                 }
             };
             let slave = self.members[l.to].slave.as_mut().expect("instantiated");
-            exchanged(l.to, slave.set_real(&l.vrs, values))?;
+            tolerated(l.to, slave.set_real(&l.vrs, values))?;
         }
         if plan.others.is_empty() {
             return Ok(());
@@ -938,7 +905,8 @@ impl System {
                     .into_iter()
                     .filter(|l| &l.instance == name)
                     .collect();
-                Outcome::of_call(&error, t, name, log, &self.members[member].names)
+                let names = self.members[member].fmu.description().variables.iter();
+                Outcome::of_call(&error, t, name, log, names.map(|v| v.name.as_str()))
             }
         };
         if let Some(a) = &mut self.active {
@@ -971,13 +939,25 @@ pub struct SavedState {
 const WARNING: fmi2_export::fmi_sys::fmi2::fmi2Status =
     fmi2_export::fmi_sys::fmi2::fmi2Status_fmi2Warning;
 
-/// The result of member `m`'s exchange call: a warning is not a failure.
-fn exchanged(m: usize, r: Result<(), CallError>) -> Result<(), Stop> {
+/// The result of member `m`'s call: `None` for a warning (not a failure; the values a
+/// getter wrote are kept), a stop for any other status.
+fn tolerated<T>(m: usize, r: Result<T, CallError>) -> Result<Option<T>, Stop> {
     match r {
-        Err(CallError::Status { status, .. }) if status == WARNING => Ok(()),
+        Ok(x) => Ok(Some(x)),
+        Err(CallError::Status { status, .. }) if status == WARNING => Ok(None),
         Err(error) => Err(Stop::Call { member: m, error }),
-        Ok(()) => Ok(()),
     }
+}
+
+/// `f()`, its time added to `elapsed` if `on`.
+fn timed<T>(on: bool, elapsed: &mut Duration, f: impl FnOnce() -> T) -> T {
+    if !on {
+        return f();
+    }
+    let t0 = Instant::now();
+    let r = f();
+    *elapsed += t0.elapsed();
+    r
 }
 
 fn call_error(sink: &LogSink, member: &Member, source: CallError) -> EngineError {

@@ -495,7 +495,7 @@ impl PySystem {
 /// log message is about), or None.
 #[pyfunction]
 fn named_in(text: &str, names: Vec<String>) -> Option<String> {
-    cosim::outcome::named_in(text, &names)
+    cosim::outcome::named_in(text, names.iter().map(String::as_str))
 }
 
 /// Seeded draws of an FMU's parameters (`cosim::sampling`): one seed, the same draws in
