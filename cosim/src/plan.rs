@@ -4,7 +4,7 @@
 //! are recorded or bounded), the links that set them on the receivers, the signals into
 //! its inputs, and the columns of the recording.
 
-use crate::description::{Causality, Type};
+use crate::description::{Causality, Type, Variable};
 use crate::error::{EngineError, usage};
 use crate::signal::Signal;
 use crate::wiring::Wiring;
@@ -69,21 +69,16 @@ pub(crate) struct Plan {
     pub bounds: Vec<Bound>,
 }
 
-/// A member as the plan sees it: its variables (name, vr, causality, type).
-pub(crate) struct View<'a> {
-    pub variables: &'a [crate::description::Variable],
-}
-
 impl Plan {
     /// Resolves the wiring, the signals, the recorded names and the bounds.
     pub fn new(
-        views: &[View],
+        members: &[&[Variable]],
         wiring: &Wiring,
         signals: Vec<(usize, Vec<String>, Signal)>,
         record: &[(usize, usize)],
         bounds: Vec<(usize, usize, f64, f64)>,
     ) -> Result<Self, EngineError> {
-        let n = views.len();
+        let n = members.len();
         let mut read_vrs = vec![Vec::new(); n];
         let mut read_names: Vec<Vec<String>> = vec![Vec::new(); n];
         let mut read_index: Vec<Vec<usize>> = vec![Vec::new(); n];
@@ -91,7 +86,7 @@ impl Plan {
             if let Some(p) = read_index[m].iter().position(|&x| x == v) {
                 return p;
             }
-            let var = &views[m].variables[v];
+            let var = &members[m][v];
             read_vrs[m].push(var.vr);
             read_names[m].push(var.name.clone());
             read_index[m].push(v);
@@ -100,7 +95,7 @@ impl Plan {
         let mut links: Vec<Link> = Vec::new();
         let mut others = Vec::new();
         for w in &wiring.wires {
-            let output = &views[w.from].variables[w.output];
+            let output = &members[w.from][w.output];
             if output.kind != Type::Real {
                 others.push(OtherWire {
                     from: w.from,
@@ -111,7 +106,7 @@ impl Plan {
                 continue;
             }
             let position = add_read(w.from, w.output);
-            let vr = views[w.to].variables[w.input].vr;
+            let vr = members[w.to][w.input].vr;
             match links.iter_mut().find(|l| l.from == w.from && l.to == w.to) {
                 Some(l) => {
                     l.positions.push(position);
@@ -135,7 +130,7 @@ impl Plan {
             }
         }
         let mut source = |m: usize, v: usize| {
-            let var = &views[m].variables[v];
+            let var = &members[m][v];
             if var.kind == Type::Real && var.causality != Causality::Input {
                 Source::Read {
                     member: m,
@@ -154,14 +149,14 @@ impl Plan {
             .map(|(m, v, low, high)| Bound {
                 source: source(m, v),
                 member: m,
-                name: views[m].variables[v].name.clone(),
+                name: members[m][v].name.clone(),
                 low,
                 high,
             })
             .collect();
         let feeds = signals
             .into_iter()
-            .map(|(m, names, signal)| feed(&views[m], m, &names, signal))
+            .map(|(m, names, signal)| feed(members[m], m, &names, signal))
             .collect::<Result<_, _>>()?;
         let read_values = read_vrs.iter().map(|v| vec![0.0; v.len()]).collect();
         Ok(Self {
@@ -177,18 +172,19 @@ impl Plan {
     }
 }
 
-fn feed(view: &View, member: usize, names: &[String], signal: Signal) -> Result<Feed, EngineError> {
+fn feed(
+    variables: &[Variable],
+    member: usize,
+    names: &[String],
+    signal: Signal,
+) -> Result<Feed, EngineError> {
     signal.check(names.len())?;
     let vrs = names
         .iter()
         .map(|name| {
-            let v = view
-                .variables
-                .iter()
-                .find(|v| &v.name == name)
-                .ok_or_else(|| {
-                    usage(format!("a signal names {name:?}, which is not a variable"))
-                })?;
+            let v = variables.iter().find(|v| &v.name == name).ok_or_else(|| {
+                usage(format!("a signal names {name:?}, which is not a variable"))
+            })?;
             if v.causality != Causality::Input || v.kind != Type::Real {
                 return Err(usage(format!(
                     "a signal feeds {name:?}, which is not a Real input"

@@ -25,7 +25,7 @@ use crate::archive::Fmu;
 use crate::description::{Causality, Variable};
 use crate::error::{EngineError, unknown, usage};
 use crate::outcome::{Outcome, Status};
-use crate::plan::{Plan, Source, View};
+use crate::plan::{Plan, Source};
 use crate::signal::Signal;
 use crate::value::{self, Value};
 use crate::wiring::Wiring;
@@ -550,18 +550,16 @@ impl System {
         record: &[(usize, usize)],
         bounds: &[(String, f64, f64)],
     ) -> Result<Plan, EngineError> {
-        let views: Vec<View> = self
+        let members: Vec<&[Variable]> = self
             .members
             .iter()
-            .map(|m| View {
-                variables: &m.fmu.description().variables,
-            })
+            .map(|m| m.fmu.description().variables.as_slice())
             .collect();
         let bounds = bounds
             .iter()
             .map(|(name, low, high)| self.resolve(name).map(|(m, v)| (m, v, *low, *high)))
             .collect::<Result<_, _>>()?;
-        Plan::new(&views, &self.wiring, signals, record, bounds)
+        Plan::new(&members, &self.wiring, signals, record, bounds)
     }
 
     fn set_phase(&mut self, phase: Phase) {
