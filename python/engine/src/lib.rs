@@ -130,32 +130,19 @@ struct PySystem {
     next_state: u64,
 }
 
-/// The keyword arguments of `run` and `init` that describe the experiment and its inputs:
-/// (start time, stop time, tolerance), the start values and the signals.
-type Args<'py> = (
-    (f64, Option<f64>, Option<f64>),
-    Option<Bound<'py, PyDict>>,
-    Option<Bound<'py, PyList>>,
-);
-
 impl PySystem {
     fn sys(&mut self) -> &mut System {
         self.system.get_mut().unwrap_or_else(|p| p.into_inner())
     }
 
+    /// The experiment with the start values and signals given from Python; nothing
+    /// recorded or bounded, instances kept (`run` and `init` set what they take).
     fn spec(
         &mut self,
-        step: f64,
-        ((start_time, stop_time, tolerance), start_values, signals): Args<'_>,
-        record: Vec<String>,
-        bounds: Vec<(String, f64, f64)>,
-        options: (usize, bool, bool),
+        experiment: Experiment,
+        start_values: Option<Bound<'_, PyDict>>,
+        signals: Option<Bound<'_, PyList>>,
     ) -> PyResult<RunSpec> {
-        let experiment = Experiment {
-            start_time,
-            stop_time,
-            tolerance,
-        };
         let (given, mut start_values) = (start_values, Vec::new());
         if let Some(d) = given {
             for (member, values) in d.iter() {
@@ -180,17 +167,16 @@ impl PySystem {
                 ));
             }
         }
-        let (decimate, logging_on, keep) = options;
         Ok(RunSpec {
             experiment,
-            step,
+            step: 1.0,
             start_values,
             signals,
-            record,
-            bounds,
-            decimate,
-            logging_on,
-            keep,
+            record: Vec::new(),
+            bounds: Vec::new(),
+            decimate: 1,
+            logging_on: false,
+            keep: true,
         })
     }
 
@@ -360,12 +346,20 @@ impl PySystem {
         logging_on: bool,
         keep: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let args = (
-            (start_time, Some(stop_time), tolerance),
-            start_values,
-            signals,
-        );
-        let spec = self.spec(step, args, record, bounds, (decimate, logging_on, keep))?;
+        let experiment = Experiment {
+            start_time,
+            stop_time: Some(stop_time),
+            tolerance,
+        };
+        let spec = RunSpec {
+            step,
+            record,
+            bounds,
+            decimate,
+            logging_on,
+            keep,
+            ..self.spec(experiment, start_values, signals)?
+        };
         let system = self.sys();
         let r = py.detach(|| system.run(spec)).map_err(to_py)?;
         let d = PyDict::new(py);
@@ -396,8 +390,15 @@ impl PySystem {
         signals: Option<Bound<'py, PyList>>,
         logging_on: bool,
     ) -> PyResult<()> {
-        let args = ((start_time, stop_time, tolerance), start_values, signals);
-        let spec = self.spec(1.0, args, Vec::new(), Vec::new(), (1, logging_on, true))?;
+        let experiment = Experiment {
+            start_time,
+            stop_time,
+            tolerance,
+        };
+        let spec = RunSpec {
+            logging_on,
+            ..self.spec(experiment, start_values, signals)?
+        };
         self.sys().init(spec).map_err(to_py)
     }
 
