@@ -112,13 +112,18 @@ impl Fmu {
         })
     }
 
-    /// A shared object built outside an FMU archive, with the text of its model
-    /// description (the workspace's tests and benchmarks use the libraries cargo builds).
-    pub fn from_library(library: &Path, xml: &str) -> Result<Self, EngineError> {
-        let description = Description::parse(xml).map_err(|source| EngineError::Description {
-            path: library.display().to_string(),
-            source,
-        })?;
+    /// A shared object built outside an FMU archive, described by the variable table it
+    /// was built from (the workspace's tests, benchmarks and tools use the libraries cargo
+    /// builds).
+    pub fn from_table(
+        library: &Path,
+        info: &model_description::ModelInfo,
+    ) -> Result<Self, EngineError> {
+        let description =
+            Description::of_table(info).map_err(|source| EngineError::Description {
+                path: library.display().to_string(),
+                source,
+            })?;
         Ok(Self {
             source: library.display().to_string(),
             folder: None,
@@ -133,7 +138,7 @@ impl Fmu {
         &self.source
     }
 
-    /// The folder it is unpacked in (none for [`Fmu::from_library`]).
+    /// The folder it is unpacked in (none for [`Fmu::from_table`]).
     pub fn folder(&self) -> Option<&Path> {
         self.folder.as_ref().map(Folder::path)
     }

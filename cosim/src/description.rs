@@ -178,6 +178,14 @@ impl Description {
         })
     }
 
+    /// The description a variable table writes (`model_description`: the XML our FMUs
+    /// ship, read back as an importer reads it).
+    pub fn of_table(info: &model_description::ModelInfo) -> Result<Self, DescriptionError> {
+        let xml = model_description::model_description_xml(info)
+            .map_err(|e| DescriptionError::Unsupported(e.to_string()))?;
+        Self::parse(&xml)
+    }
+
     /// The variable called `name`.
     pub fn variable(&self, name: &str) -> Option<&Variable> {
         self.variables.iter().find(|v| v.name == name)

@@ -141,9 +141,7 @@ fn do_step_allocates_nothing_in_the_closed_loop_and_in_free_vibration() {
     let ctl = Instance::<IfsmController>::new(&[]);
     let (pi, ci) = (Plant::info(), IfsmController::info());
     // Wired by the engine's rule (equal names), from the tables' model descriptions.
-    let describe = |info| {
-        Description::parse(&model_description::model_description_xml(info).unwrap()).unwrap()
-    };
+    let describe = |info| Description::of_table(info).unwrap();
     let (dp, dc) = (describe(pi), describe(ci));
     let descriptions = [&dp, &dc];
     let wiring = Wiring::by_name(&["plant", "controller"], &descriptions);

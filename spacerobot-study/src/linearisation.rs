@@ -91,9 +91,7 @@ impl Analysis {
     /// the loop is linearised at rest), and the scenario's step.
     pub fn of_scenario(s: &Scenario) -> Result<Self, String> {
         let table = fmu_controller::variables::table();
-        let xml =
-            model_description::model_description_xml(table.info()).map_err(|e| e.to_string())?;
-        let description = Description::parse(&xml).map_err(|e| e.to_string())?;
+        let description = Description::of_table(table.info()).map_err(|e| e.to_string())?;
         let mut c = IfsmController::default();
         let nominal = s.nominal.iter().map(|(n, v)| (n, Value::Real(*v)));
         let controller = s.controller.iter().map(|(n, v)| (n, v.clone()));

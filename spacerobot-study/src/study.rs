@@ -220,9 +220,7 @@ impl Fmus {
                 } else {
                     ("fmu_controller", fmu_controller::variables::info())
                 };
-                let xml = model_description::model_description_xml(info)
-                    .map_err(|e| EngineError::Load(e.to_string()))?;
-                Fmu::from_library(&dir.join(library_name(library)), &xml)?
+                Fmu::from_table(&dir.join(library_name(library)), info)?
             }
             Self::Files { plant, controller } => {
                 Fmu::open(if m == PLANT { plant } else { controller })?

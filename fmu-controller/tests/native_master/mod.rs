@@ -21,8 +21,7 @@ fn member(name: &str, library: &str, info: &ModelInfo) -> (String, Fmu) {
         .and_then(|d| d.parent())
         .expect("target/<profile>")
         .join(format!("lib{library}.so"));
-    let xml = model_description::model_description_xml(info).expect("the table's XML");
-    let fmu = Fmu::from_library(&path, &xml).unwrap_or_else(|e| {
+    let fmu = Fmu::from_table(&path, info).unwrap_or_else(|e| {
         panic!(
             "{e}: build it first with `cargo build --release --lib -p fmu-plant -p fmu-controller`"
         )

@@ -448,11 +448,8 @@ fn summary(rows: &[Row], o: &Options, names: &[String]) -> String {
 
 fn eig(o: &Options) -> Result<(), String> {
     let mut s = o.scenario.clone();
-    let description = cosim::Description::parse(
-        &model_description::model_description_xml(fmu_controller::variables::info())
-            .map_err(|e| e.to_string())?,
-    )
-    .map_err(|e| e.to_string())?;
+    let description = cosim::Description::of_table(fmu_controller::variables::info())
+        .map_err(|e| e.to_string())?;
     let sampler = Sampler::new(&description, "nominal_", 0.0, &[]).map_err(|e| e.to_string())?;
     s.nominal = case(&sampler, String::new(), scale_factors(&sampler, &o.scale)?).nominal;
     let a = Analysis::of_scenario(&s)?;

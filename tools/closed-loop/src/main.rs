@@ -52,8 +52,7 @@ fn main() -> ExitCode {
 
 /// One member from a built library and its FMU crate's variable table (the XML it ships).
 fn member(name: &str, library: &Path, info: &ModelInfo) -> Result<(String, Fmu), String> {
-    let xml = model_description::model_description_xml(info).map_err(|e| e.to_string())?;
-    let fmu = Fmu::from_library(library, &xml).map_err(|e| e.to_string())?;
+    let fmu = Fmu::from_table(library, info).map_err(|e| e.to_string())?;
     Ok((name.to_owned(), fmu))
 }
 
