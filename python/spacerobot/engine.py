@@ -17,11 +17,9 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from spacerobot import signals as sig
 from spacerobot._engine import FmuFailure, System, named_in  # noqa: F401 (re-exported)
-from spacerobot.results import ROLES, LogLine, Outcome, Result
+from spacerobot.results import ROLES, LogLine, Outcome, Result, bounds_of
 
 
 def open_system(master) -> System:
@@ -31,14 +29,6 @@ def open_system(master) -> System:
 
 def _log(lines) -> list[LogLine]:
     return [LogLine(*line) for line in lines]
-
-
-def _bounds(bounds):
-    out = []
-    for name, b in (bounds or {}).items():
-        lo, hi = (-abs(b), abs(b)) if np.isscalar(b) else (float(b[0]), float(b[1]))
-        out.append((name, float(lo), float(hi)))
-    return out
 
 
 def _signals(feeds):
@@ -58,7 +48,7 @@ def run(master, system: System, keep: bool, feeds, unwired, **kw) -> Result:
         start_values=kw.get("start_values") or {},
         signals=_signals(feeds),
         record=record,
-        bounds=_bounds(kw.get("bounds")),
+        bounds=bounds_of(kw.get("bounds")),
         decimate=kw.get("decimate", 1),
         logging_on=kw.get("logging_on", False),
         keep=keep,

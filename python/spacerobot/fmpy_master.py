@@ -33,7 +33,7 @@ from fmpy.fmi2 import (
 )
 
 from spacerobot import _engine
-from spacerobot.results import ROLES, STATUS_LABELS, LogLine, Outcome, Result
+from spacerobot.results import ROLES, STATUS_LABELS, LogLine, Outcome, Result, bounds_of
 
 
 class _Logger:
@@ -389,7 +389,7 @@ class _Run:
         self.feeds = feeds
         self.record_keys = list(dict.fromkeys(record))
         self.recorded = [master.resolve(k) for k in self.record_keys]
-        self.bounds = [(master.resolve(k), bound) for k, bound in (bounds or {}).items()]
+        self.bounds = [(master.resolve(k), lo, hi) for k, lo, hi in bounds_of(bounds)]
         n_rec = n_steps // decimate + 1 + (1 if n_steps % decimate else 0)
         self.data = {k: np.full(n_rec, np.nan) for k in ["time", *self.record_keys]}
         self.rows = 0
@@ -420,7 +420,7 @@ class _Run:
             r: [n for s, _, n in wired if s == r and self.models[r].vars[n].type != "Real"] for r in ROLES
         }
         watch = {r: [] for r in ROLES}
-        for role, var in self.recorded + [rv for rv, _ in self.bounds]:
+        for role, var in self.recorded + [rv for rv, _, _ in self.bounds]:
             v = self.models[role].vars[var]
             # Inputs are read by name after they are set; everything else with the outputs.
             if v.type == "Real" and v.causality != "input" and var not in self.sends[role] + watch[role]:
@@ -436,8 +436,7 @@ class _Run:
             self.write[src] = (vrs, self.read[src][1], None)
         self.feed_buffers = {r: [(self.inst[r].real_buffer(names), f) for names, f in self.feeds[r]] for r in ROLES}
         self.checks = []
-        for (role, var), b in self.bounds:
-            lo, hi = (-abs(b), abs(b)) if np.isscalar(b) else (float(b[0]), float(b[1]))
+        for (role, var), lo, hi in self.bounds:
             self.checks.append((role, self.index[role].get(var), var, lo, hi))
         self.phase = "setup"
         for role in ROLES:

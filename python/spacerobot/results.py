@@ -11,6 +11,15 @@ ROLES = ("plant", "controller")
 STATUS_LABELS = ["ok", "warning", "discard", "error", "fatal", "pending"]
 
 
+def bounds_of(bounds) -> list[tuple[str, float, float]]:
+    """`Master.run`'s bounds {name: limit on |value|, or (lo, hi)} as (name, lo, hi)."""
+    out = []
+    for name, b in (bounds or {}).items():
+        lo, hi = (-abs(b), abs(b)) if np.isscalar(b) else (b[0], b[1])
+        out.append((name, float(lo), float(hi)))
+    return out
+
+
 @dataclass
 class LogLine:
     """One message an FMU sent to the logger callback."""
