@@ -243,13 +243,20 @@ mod designs {
     use super::{
         Controller, ControllerGains, DesignConfiguration, ModeItem, ModelResult, N_PARAMS,
     };
+    use model_description::hash::fnv1a64;
     use std::collections::VecDeque;
     use std::sync::{Mutex, MutexGuard, PoisonError};
 
-    /// The most recent designs kept (a `Controller` is a plain `Copy` value).
-    const CAPACITY: usize = 16;
+    /// The most recent designs kept (a `Controller` is a plain `Copy` value). A fuzzing
+    /// build (`cfg(fuzzing)`, set by cargo-fuzz) keeps more, so that the parameter sets
+    /// that recur over a campaign's corpus are served from the cache: the same code, with
+    /// the Riccati equations solved once per parameter set instead of once per input
+    /// (fuzz/README.md).
+    pub(super) const CAPACITY: usize = if cfg!(fuzzing) { 4096 } else { 16 };
 
-    type Designs = VecDeque<(String, ModelResult<Controller>)>;
+    /// A key, its hash (compared first, so a lookup costs one `u64` per design kept) and
+    /// the design.
+    type Designs = VecDeque<(u64, String, ModelResult<Controller>)>;
 
     static DESIGNS: Mutex<Designs> = Mutex::new(VecDeque::new());
 
@@ -271,22 +278,27 @@ mod designs {
         DESIGNS.lock().unwrap_or_else(PoisonError::into_inner)
     }
 
-    pub(super) fn get(key: &str) -> Option<ModelResult<Controller>> {
-        lock()
+    fn find<'a>(designs: &'a Designs, key: &str) -> Option<&'a ModelResult<Controller>> {
+        let hash = fnv1a64(key.as_bytes());
+        designs
             .iter()
-            .find(|(k, _)| k == key)
-            .map(|(_, r)| r.clone())
+            .find(|(h, k, _)| *h == hash && k == key)
+            .map(|(_, _, r)| r)
+    }
+
+    pub(super) fn get(key: &str) -> Option<ModelResult<Controller>> {
+        find(&lock(), key).cloned()
     }
 
     pub(super) fn put(key: String, r: ModelResult<Controller>) {
         let mut designs = lock();
-        if designs.iter().any(|(k, _)| *k == key) {
+        if find(&designs, &key).is_some() {
             return;
         }
         if designs.len() == CAPACITY {
             designs.pop_front();
         }
-        designs.push_back((key, r));
+        designs.push_back((fnv1a64(key.as_bytes()), key, r));
     }
 }
 
@@ -433,6 +445,21 @@ mod tests {
                 &m.design
             )
         );
+    }
+
+    #[test]
+    fn the_design_cache_keeps_the_most_recent_designs() {
+        let key = |i: usize| format!("eviction test {i}");
+        let failed = |i: usize| Err(ModelError::error(format!("design {i}")));
+        for i in 0..=designs::CAPACITY {
+            designs::put(key(i), failed(i));
+        }
+        assert!(designs::get(&key(0)).is_none(), "the oldest design is evicted");
+        let last = designs::CAPACITY;
+        assert_eq!(designs::get(&key(last)), Some(failed(last)));
+        // A key already kept is not added twice.
+        designs::put(key(last), failed(0));
+        assert_eq!(designs::get(&key(last)), Some(failed(last)));
     }
 
     #[test]

@@ -16,7 +16,7 @@
 //! | checksum | `u64` FNV-1a of everything before it |
 
 use fmi_sys::fmi2;
-use model_description::{guid, hash::fnv1a64};
+use model_description::hash::fnv1a64;
 
 use super::{Fault, Instance, LayerState, Outcome};
 use crate::model::{Experiment, Interface, Model, ModelResult};
@@ -124,12 +124,10 @@ impl<M: Model> Instance<M> {
             )));
         }
         let g = r.bytes().map_err(|e| fail(&e.message))?;
-        if g != guid(info).as_bytes() {
+        let guid = &M::table().prepared().guid;
+        if g != guid.as_bytes() {
             let g = String::from_utf8_lossy(g);
-            return Err(fail(&format!(
-                "foreign GUID {g}, this build's is {}",
-                guid(info)
-            )));
+            return Err(fail(&format!("foreign GUID {g}, this build's is {guid}")));
         }
         let layer = read_layer(&mut r).map_err(|e| fail(&e.message))?;
         let model = r.bytes().map_err(|e| fail(&e.message))?;
@@ -165,7 +163,7 @@ pub(crate) fn serialize<M: Model>(snapshot: &Snapshot<M>) -> Vec<u8> {
     w.raw(&MAGIC);
     w.u32(FORMAT_VERSION);
     w.bytes(info.model_identifier.as_bytes());
-    w.bytes(guid(info).as_bytes());
+    w.bytes(M::table().prepared().guid.as_bytes());
     write_layer(&mut w, &snapshot.layer);
     w.bytes(&model);
     let checksum = fnv1a64(&out);
