@@ -32,5 +32,7 @@ pub use error::EngineError;
 pub use fmi2_export::importer::LogLine;
 pub use outcome::{Outcome, Status};
 pub use signal::{Interpolation, Signal};
-pub use system::{Connectors, Coupling, Experiment, RunResult, RunSpec, SavedState, System};
+pub use system::{
+    Connectors, Coupling, Experiment, RunResult, RunSpec, SavedState, System, TIMEOUT_CHECK,
+};
 pub use value::Value;

@@ -1,8 +1,9 @@
 //! How a run ended: at the stop time, or at the point where an FMU failed, a value was not
-//! finite or a bound was crossed, with the member, the FMI function, the variable the
+//! finite, a bound was crossed or the wall-clock limit passed, with the member, the FMI function, the variable the
 //! message names, and the log lines of that member.
 
 use fmi2_export::importer::{CallError, LogLine, status_name};
+use std::time::Duration;
 
 /// The kind of ending.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -21,11 +22,13 @@ pub enum Status {
     NonFinite,
     /// A recorded value left the bounds the caller set.
     Bound,
+    /// The run took longer than [`crate::RunSpec::timeout`].
+    Timeout,
 }
 
 impl Status {
     /// The name used in reports: "ok", "discard", "error", "fatal", "pending",
-    /// "nonfinite", "bound".
+    /// "nonfinite", "bound", "timeout".
     pub fn name(self) -> &'static str {
         match self {
             Self::Ok => "ok",
@@ -35,6 +38,7 @@ impl Status {
             Self::Pending => "pending",
             Self::NonFinite => "nonfinite",
             Self::Bound => "bound",
+            Self::Timeout => "timeout",
         }
     }
 
@@ -114,6 +118,22 @@ impl Outcome {
     }
 
     /// A value of `member` that a check refused.
+    /// The outcome of a run stopped at `time` by its wall-clock limit.
+    pub(crate) fn timed_out(time: f64, limit: Duration) -> Self {
+        Self {
+            status: Status::Timeout,
+            time: Some(time),
+            member: None,
+            function: None,
+            variable: None,
+            message: format!(
+                "the run took longer than its limit of {:.3} s (wall clock)",
+                limit.as_secs_f64()
+            ),
+            log: Vec::new(),
+        }
+    }
+
     pub(crate) fn of_check(
         status: Status,
         time: f64,

@@ -92,7 +92,14 @@ pub struct RunSpec {
     pub logging_on: bool,
     /// Keep the instances for the next run (reset then) instead of freeing them.
     pub keep: bool,
+    /// A wall-clock limit for the run: past it, the run stops with
+    /// [`Status::Timeout`] (checked every [`TIMEOUT_CHECK`] communication points).
+    pub timeout: Option<Duration>,
 }
+
+/// Communication points between two reads of the clock for [`RunSpec::timeout`] (a read
+/// costs about as much as an FMI call).
+pub const TIMEOUT_CHECK: usize = 64;
 
 /// What a run recorded and how it ended.
 #[derive(Debug)]
@@ -333,12 +340,20 @@ impl System {
             .map(|_| Vec::with_capacity(rows))
             .collect();
         let signals = std::mem::take(&mut spec.signals);
+        let deadline = spec.timeout.map(|limit| (Instant::now() + limit, limit));
         let started = self.start(&spec, signals, &record);
         let mut stop = started.err();
         if stop.is_none() {
             let h = spec.step;
             for k in 0..=n {
                 let t = spec.experiment.start_time + k as f64 * h;
+                if let Some((at, limit)) = deadline
+                    && k % TIMEOUT_CHECK == 0
+                    && Instant::now() > at
+                {
+                    stop = Some(Stop::Check(Box::new(Outcome::timed_out(t, limit))));
+                    break;
+                }
                 let done = self.point(k, t, true).and_then(|()| {
                     if k % decimate == 0 || k == n {
                         time.push(t);

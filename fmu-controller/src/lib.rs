@@ -454,7 +454,10 @@ mod tests {
         for i in 0..=designs::CAPACITY {
             designs::put(key(i), failed(i));
         }
-        assert!(designs::get(&key(0)).is_none(), "the oldest design is evicted");
+        assert!(
+            designs::get(&key(0)).is_none(),
+            "the oldest design is evicted"
+        );
         let last = designs::CAPACITY;
         assert_eq!(designs::get(&key(last)), Some(failed(last)));
         // A key already kept is not added twice.

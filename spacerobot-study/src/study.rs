@@ -178,6 +178,7 @@ impl Scenario {
             decimate: 1,
             logging_on: false,
             keep: true,
+            timeout: None,
         }
     }
 }
@@ -301,10 +302,16 @@ impl Metrics {
         }
     }
 
+    /// The run's outcome class ([`scores::classify`] of its status and late errors).
+    pub fn class(&self) -> scores::Class {
+        let late = self.late_e.map(|e| (!e.is_nan()).then_some(e));
+        scores::classify(self.outcome.status.name(), &late)
+    }
+
     /// The run reached its end and every |e_i| < [`scores::THRESHOLD`] for t ≥
-    /// [`scores::LATE`].
+    /// [`scores::LATE`] (its class is [`scores::Class::Tracks`]).
     pub fn tracks(&self) -> bool {
-        self.outcome.is_ok() && scores::tracks(&self.late_e.map(Some), scores::THRESHOLD)
+        self.class() == scores::Class::Tracks
     }
 
     /// max_i of [`Metrics::late_e`] (NaN if one is).

@@ -71,6 +71,7 @@ pub fn spec(tolerance: Option<f64>, plant_start: &[(&str, f64)]) -> RunSpec {
         decimate: 1,
         logging_on: false,
         keep: false,
+        timeout: None,
     }
 }
 

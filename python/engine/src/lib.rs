@@ -21,6 +21,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString};
 use std::collections::HashMap;
 use std::path::PathBuf;
+use std::time::Duration;
 
 pyo3::create_exception!(
     _engine,
@@ -177,6 +178,7 @@ impl PySystem {
             decimate: 1,
             logging_on: false,
             keep: true,
+            timeout: None,
         })
     }
 
@@ -329,7 +331,8 @@ impl PySystem {
 
     /// One whole run; returns `{"time", "columns", "outcome", "steps", "fmu_time", "log"}`.
     #[pyo3(signature = (stop_time, step, start_time=0.0, tolerance=None, start_values=None,
-        signals=None, record=Vec::new(), bounds=Vec::new(), decimate=1, logging_on=false, keep=false))]
+        signals=None, record=Vec::new(), bounds=Vec::new(), decimate=1, logging_on=false, keep=false,
+        timeout=None))]
     #[allow(clippy::too_many_arguments)]
     fn run<'py>(
         &mut self,
@@ -345,7 +348,20 @@ impl PySystem {
         decimate: usize,
         logging_on: bool,
         keep: bool,
+        timeout: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let timeout = timeout
+            .map(|s| {
+                Duration::try_from_secs_f64(s)
+                    .ok()
+                    .filter(|d| !d.is_zero())
+                    .ok_or_else(|| {
+                        PyValueError::new_err(format!(
+                            "timeout = {s}: it must be a finite number of seconds > 0"
+                        ))
+                    })
+            })
+            .transpose()?;
         let experiment = Experiment {
             start_time,
             stop_time: Some(stop_time),
@@ -358,6 +374,7 @@ impl PySystem {
             decimate,
             logging_on,
             keep,
+            timeout,
             ..self.spec(experiment, start_values, signals)?
         };
         let system = self.sys();
@@ -583,6 +600,28 @@ mod scores {
     pub fn tracks(late_errors: Vec<Option<f64>>, threshold: f64) -> bool {
         spacerobot_scores::tracks(&late_errors, threshold)
     }
+
+    /// The outcome class of a run (its name: tracks, off_track, diverged, fmu_error,
+    /// timeout) from its status and late errors.
+    #[pyfunction]
+    pub fn classify(status: &str, late_errors: Vec<Option<f64>>) -> &'static str {
+        spacerobot_scores::classify(status, &late_errors).name()
+    }
+
+    /// [(name, label)] of every outcome class, in report order.
+    #[pyfunction]
+    pub fn classes() -> Vec<(&'static str, &'static str)> {
+        spacerobot_scores::Class::ALL
+            .iter()
+            .map(|c| (c.name(), c.label()))
+            .collect()
+    }
+
+    /// The 95 % Wilson interval (lo, hi) of a share of k in n (None for n = 0 or k > n).
+    #[pyfunction]
+    pub fn wilson(k: u64, n: u64) -> Option<(f64, f64)> {
+        spacerobot_scores::wilson(k, n, spacerobot_scores::Z95)
+    }
 }
 
 #[pymodule]
@@ -590,6 +629,9 @@ fn _engine(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scores::peak, m)?)?;
     m.add_function(wrap_pyfunction!(scores::convergence_time, m)?)?;
     m.add_function(wrap_pyfunction!(scores::tracks, m)?)?;
+    m.add_function(wrap_pyfunction!(scores::classify, m)?)?;
+    m.add_function(wrap_pyfunction!(scores::classes, m)?)?;
+    m.add_function(wrap_pyfunction!(scores::wilson, m)?)?;
     m.add("THRESHOLD", spacerobot_scores::THRESHOLD)?;
     m.add("LATE", spacerobot_scores::LATE)?;
     m.add("ISM_LATE", spacerobot_scores::ISM_LATE)?;
@@ -599,5 +641,6 @@ fn _engine(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(named_in, m)?)?;
     m.add("FmuFailure", m.py().get_type::<FmuFailure>())?;
     m.add("PLATFORM", cosim::archive::PLATFORM)?;
+    m.add("TIMEOUT_CHECK", cosim::TIMEOUT_CHECK)?;
     Ok(())
 }

@@ -35,13 +35,16 @@
 //! --record PATH                     single: every communication point
 //! ```
 //!
-//! Prints one line per run (single, oat) or a summary (draws): the share that tracks
-//! (completed and every |e_i| < 0.0199 rad on 5.6–10 s) and the peaks.
+//! Prints one line per run (single, oat) or a summary (draws): the outcome classes
+//! (`spacerobot_scores::Class`), the share that tracks (completed and every
+//! |e_i| < 0.0199 rad on 5.6–10 s) with its 95 % Wilson interval, and the peaks. What goes
+//! with failure is `spacerobot-sweep`'s report (a logistic regression on every draw).
 #![forbid(unsafe_code)]
 
 use cosim::Value;
 use cosim::sampling::Sampler;
 use flexrobot_control::lqr_design::DesignConfiguration;
+use spacerobot_scores::{self as scores, Class};
 use spacerobot_study::linearisation::{Analysis, LoopMode, closed_loop_modes};
 use spacerobot_study::study::{Coupling, Fmus, Loop, Metrics, RECORDED, Scenario};
 use std::fmt::Write as _;
@@ -293,10 +296,10 @@ fn run_all(loops: &mut [Loop], base: &Scenario, cases: &[Case]) -> Vec<Result<Ro
 fn line(r: &Row) -> String {
     let m = &r.metrics;
     format!(
-        "{:<14} {:<5} late_e {:.5} {:.5} {:.5}  max_qb {:.5}  max_sigma {:.4} {:.4}  \
+        "{:<14} {:<9} late_e {:.5} {:.5} {:.5}  max_qb {:.5}  max_sigma {:.4} {:.4}  \
          max_delta_mm {:.3} {:.4} {:.3} {:.4}  max_tau {:.1} {:.1} {:.1}  {}",
         r.label,
-        if m.tracks() { "ok" } else { "FAIL" },
+        m.class().name(),
         m.late_e[0],
         m.late_e[1],
         m.late_e[2],
@@ -319,14 +322,14 @@ fn csv(rows: &[Row], names: &[String]) -> String {
     for name in names {
         write!(s, ",f_{name}").unwrap();
     }
-    s.push_str(",tracks,late_e0,late_e1,late_e2,max_q_b,max_sigma1,max_sigma2,max_delta11,max_delta12,max_delta21,max_delta22,max_tau0,max_tau_m1,max_tau_m2,diverged_at,end\n");
+    s.push_str(",outcome,tracks,late_e0,late_e1,late_e2,max_q_b,max_sigma1,max_sigma2,max_delta11,max_delta12,max_delta21,max_delta22,max_tau0,max_tau_m1,max_tau_m2,diverged_at,end\n");
     for r in rows {
         let m = &r.metrics;
         write!(s, "{}", r.label).unwrap();
         for f in &r.factors {
             write!(s, ",{f:?}").unwrap();
         }
-        write!(s, ",{}", m.tracks() as u8).unwrap();
+        write!(s, ",{},{}", m.class().name(), m.tracks() as u8).unwrap();
         for v in m.late_e.iter().chain([m.max_qb].iter()).chain(&m.max_sigma) {
             write!(s, ",{v:?}").unwrap();
         }
@@ -379,55 +382,25 @@ fn record(lp: &mut Loop, s: &Scenario, path: &str) -> Result<(), String> {
     Ok(())
 }
 
-fn summary(rows: &[Row], o: &Options, names: &[String]) -> String {
-    let n = rows.len() as f64;
-    let tracks = rows.iter().filter(|r| r.metrics.tracks()).count();
-    let completed = rows
-        .iter()
-        .filter(|r| r.metrics.diverged_at().is_none())
-        .count();
-    let pct = |k: usize| 100.0 * k as f64 / n;
+fn summary(rows: &[Row], o: &Options) -> String {
+    let n = rows.len();
+    let count = |c: Class| rows.iter().filter(|r| r.metrics.class() == c).count();
+    let tracks = count(Class::Tracks);
+    let (lo, hi) =
+        scores::wilson(tracks as u64, n as u64, scores::Z95).unwrap_or((f64::NAN, f64::NAN));
+    let pct = |k: usize| 100.0 * k as f64 / n as f64;
     let mut s = format!(
-        "draws {} seed {} spread lengths {} others {}: tracks {tracks} ({:.1} %), completed {completed} ({:.1} %)\n",
-        rows.len(),
+        "draws {n} seed {} spread lengths {} others {}: tracks {tracks} ({:.1} % [{:.1} %, {:.1} %])\n",
         o.seed,
         o.lengths,
         o.others,
         pct(tracks),
-        pct(completed)
+        100.0 * lo,
+        100.0 * hi
     );
-    // Correlation of each factor with failure (point-biserial), to show what breaks it.
-    let fail: Vec<f64> = rows
-        .iter()
-        .map(|r| f64::from(!r.metrics.tracks() as u8))
-        .collect();
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    let corr = |x: &[f64], y: &[f64]| {
-        let (mx, my) = (mean(x), mean(y));
-        let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
-        for (a, b) in x.iter().zip(y) {
-            sxy += (a - mx) * (b - my);
-            sxx += (a - mx).powi(2);
-            syy += (b - my).powi(2);
-        }
-        if sxx > 0.0 && syy > 0.0 {
-            sxy / (sxx * syy).sqrt()
-        } else {
-            0.0
-        }
-    };
-    let mut c: Vec<(f64, &str)> = names
-        .iter()
-        .enumerate()
-        .map(|(j, name)| {
-            let x: Vec<f64> = rows.iter().map(|r| r.factors[j]).collect();
-            (corr(&x, &fail), name.as_str())
-        })
-        .collect();
-    c.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
-    s.push_str("correlation of factor with failure:");
-    for (r, name) in c.iter().take(6) {
-        write!(s, " {name} {r:+.2}").unwrap();
+    s.push_str("outcomes:");
+    for c in Class::ALL {
+        write!(s, " {} {}", c.name(), count(c)).unwrap();
     }
     s.push('\n');
     let tracked: Vec<&Row> = rows.iter().filter(|r| r.metrics.tracks()).collect();
@@ -544,7 +517,7 @@ fn main_() -> Result<(), String> {
         .collect::<Result<_, _>>()?;
     let mut out = std::io::stdout().lock();
     if o.command == "draws" {
-        let _ = write!(out, "{}", summary(&rows, &o, &names));
+        let _ = write!(out, "{}", summary(&rows, &o));
     } else {
         for r in &rows {
             let _ = writeln!(out, "{}", line(r));

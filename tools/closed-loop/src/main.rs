@@ -94,6 +94,7 @@ fn run(plant: &Path, controller: &Path, stop: f64, h: f64, every: usize) -> Resu
             decimate: every,
             logging_on: false,
             keep: false,
+            timeout: None,
         })
         .map_err(|e| e.to_string())?;
     if !r.outcome.is_ok() {
