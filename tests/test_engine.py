@@ -84,6 +84,21 @@ def test_decimation_and_bounds_are_the_same_on_both_engines(masters):
     assert list(full.time) == pytest.approx([k * H for k in range(0, 100, 7)] + [0.1])
 
 
+def test_a_run_past_its_wall_clock_limit_stops_as_a_timeout_on_both_engines(masters):
+    """A limit far below the run's time: the status "timeout" at the first check after it, a
+    message that names the limit, the points before it recorded; a usable master after it."""
+    for m in masters:
+        r = m.run(stop_time=10.0, step=H, record=["q0"], timeout=1e-6)
+        o = r.outcome
+        assert o.status == "timeout" and o.fmu is None, o
+        assert "longer than its limit of 0.000 s" in o.message
+        assert r.steps < 10_000 and len(r.time) == len(r["q0"]) and o.time == pytest.approx(len(r.time) * H)
+        again = m.run(stop_time=0.1, step=H, record=["q0"], timeout=60.0)
+        assert again.outcome.ok and len(again.time) == 101
+        with pytest.raises(ValueError, match="timeout"):
+            m.run(stop_time=0.1, step=H, timeout=0.0)
+
+
 @pytest.fixture
 def system(plant_fmu, controller_fmu):
     s = System([("plant", plant_fmu), ("controller", controller_fmu)])

@@ -18,6 +18,7 @@ What is compared, and why the comparisons are exact:
   case, the expected columns, and reads back (floats are written with repr) equal to the
   rows of the in-process sweep; the plot and summary.md are written.
 - The draws: case i depends on (seed, i) only, within +-20 % and [0, 5] N.m.
+- `--sensitivity morris --runs 200`: SALib's indices with intervals for every score and factor.
 Runs here stop at 6 s (the command's default is the paper's 10 s) to keep the file fast;
 of the 20 cases of seed 7, runs that are discarded before 6 s and runs that reach it both occur.
 """
@@ -34,7 +35,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmpy import read_model_description
-from spacerobot import sweep
+from spacerobot import scoring, sweep
 from spacerobot.cosim import Master
 
 STOP = 6.0  # s, shorter than the paper's 10 s: the test budget
@@ -285,9 +286,50 @@ def test_the_command_writes_csv_plot_and_summary(distributed_run, scheduler, tmp
         assert im.format == "PNG" and im.size[0] >= 1000 and im.size[1] >= 600
     summary = (out / "summary.md").read_text()
     assert summary in done.stdout
-    n_ok = sum(r["status"] == "ok" for r in rows)
-    assert f"| ok | {n_ok} | {100 * n_ok / N:.1f} % |" in summary
+    # The class of each row, from its status and late errors, is the CSV's outcome column.
+    late = lambda r: [r[f"late_e{i}"] for i in range(3)]  # noqa: E731
+    assert [r["outcome"] for r in rows] == [scoring.outcome_class(r["status"], late(r)) for r in rows]
+    # The first line is the tracking share with its interval; the table lists every class.
+    k = sum(r["outcome"] == "tracks" for r in rows)
+    assert summary.splitlines()[2].startswith(f"**Tracks: {scoring.Share(k, N)}**"), summary[:400]
+    for name, label in scoring.CLASSES:
+        assert f"| {label} | {sum(r['outcome'] == name for r in rows)} | " in summary, label
     assert "## Percentiles" in summary and f"{N} cases" in summary
+    assert "## What goes with failure" in summary
+
+
+def test_a_morris_screening_gives_indices_with_intervals(tmp_path, plant_fmu, controller_fmu):
+    """`spacerobot-sweep --sensitivity morris --runs 200`: SALib's design run on a LocalCluster,
+    the indices of every score and factor, with their intervals."""
+    out = tmp_path / "morris"
+    cmd = [str(Path(sys.executable).with_name("spacerobot-sweep")), "--sensitivity", "morris", "--runs", "200"]
+    cmd += [
+        "--n-workers",
+        "2",
+        "--out",
+        str(out),
+        "--no-progress",
+        "--plant",
+        plant_fmu,
+        "--controller",
+        controller_fmu,
+    ]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-4000:]
+    import csv
+
+    with open(out / "sensitivity.csv", newline="") as f:
+        table = list(csv.DictReader(f))
+    factors = {r["factor"] for r in table}
+    assert len(factors) == 17  # the 14 nominal_* and the 3 disturbance amplitudes
+    mu = [r for r in table if r["index"] == "mu_star"]
+    assert {r["score"] for r in mu} == {"late_e", "max_q_b", "max_tau"} and len(mu) == 3 * 17
+    assert all(math.isfinite(float(r["value"])) and float(r["conf95"]) >= 0 for r in mu)
+    assert any(float(r["value"]) > 0 for r in mu)
+    runs = sweep.read_csv(out / "runs.csv")
+    assert len(runs) == 11 * 18  # r = 200 // (17 + 1) trajectories of D + 1 points
+    text = (out / "sensitivity.md").read_text()
+    assert text in done.stdout and "Morris, r = 11 trajectories: 198 runs" in text
 
 
 # ------------------------------------------------------------------ (3) reuse through fmi2Reset = fresh

@@ -22,10 +22,12 @@ from spacerobot.scoring import (
     LINK_MODES,
     STEADY,
     TORQUES,
+    TRACKS,
     convergence_times,
     error_norm,
     late_errors,
     oscillation,
+    outcome_class,
     peak,
     peak_of,
     system_convergence_time,
@@ -307,8 +309,8 @@ def disturbance_rows(M):
 
 
 def tracked(m):
-    """The run reached the stop time with every abs(e_i) < 0.0199 rad after 5.6 s."""
-    return m["status"] == "ok" and tracks(m[f"late_e{i}"] for i in range(3))
+    """The run's class is "tracks": it reached the stop time with every abs(e_i) < 0.0199 rad after 5.6 s."""
+    return outcome_class(m["status"], [m[f"late_e{i}"] for i in range(3)]) == TRACKS
 
 
 def uncertainty_row(M):

@@ -110,6 +110,7 @@ class Master:
         echo_log: bool = False,
         decimate: int = 1,
         reuse: bool = False,
+        timeout: float | None = None,
     ) -> Result:
         """Co-simulate from start_time to stop_time with communication step `step`.
 
@@ -122,6 +123,8 @@ class Master:
         decimate: keep every n-th communication point in the recording (the last always).
         reuse: run on the persistent instances of `self.session()` (fmi2Reset between runs)
             instead of instantiating and freeing both FMUs.
+        timeout: a wall-clock limit [s]: past it the run stops with status "timeout"
+            (checked every 64 communication points).
         """
         kw = dict(locals())
         del kw["self"], kw["reuse"]

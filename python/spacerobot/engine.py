@@ -52,6 +52,7 @@ def run(master, system: System, keep: bool, feeds, unwired, **kw) -> Result:
         decimate=kw.get("decimate", 1),
         logging_on=kw.get("logging_on", False),
         keep=keep,
+        timeout=kw.get("timeout"),
     )
     log = _log(r["log"])
     if kw.get("echo_log"):

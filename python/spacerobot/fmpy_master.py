@@ -323,11 +323,14 @@ def run(
     logging_on,
     echo_log,
     decimate,
+    timeout,
 ) -> Result:
     """One run of `master`'s pair through FMPy (`session`: reused instances, or None); the
     arguments of `Master.run` (where their defaults are), all given."""
     wall0 = time.perf_counter()
     start_values = start_values or {}
+    if timeout is not None and not (math.isfinite(timeout) and timeout > 0):
+        raise ValueError(f"timeout = {timeout}: it must be a finite number of seconds > 0")
     n_steps = int(round((stop_time - start_time) / step))
     if n_steps < 1 or not math.isclose(
         start_time + n_steps * step, stop_time, rel_tol=0, abs_tol=1e-9 * max(1.0, abs(stop_time))
@@ -347,7 +350,7 @@ def run(
         run.instantiate(session, logging_on)
         run.setup(tolerance, start_time, stop_time, start_values)
         run.initialize(start_time)
-        run.simulate(start_time, step, n_steps, decimate)
+        run.simulate(start_time, step, n_steps, decimate, None if timeout is None else (wall0 + timeout, timeout))
     except _Stop as stop:
         outcome = stop.outcome
     except FMICallException as e:
@@ -497,12 +500,16 @@ class _Run:
         for role in ROLES:
             self.call(role, self.inst[role].fmu.exitInitializationMode)
 
-    def simulate(self, start_time, step, n_steps, decimate):
-        """At each communication point: exchange, record, then fmi2DoStep both."""
+    def simulate(self, start_time, step, n_steps, decimate, deadline=None):
+        """At each communication point: exchange, record, then fmi2DoStep both; `deadline`:
+        (perf_counter time, limit [s]), read every _engine.TIMEOUT_CHECK points as the native engine does."""
         self.phase = "step"
         for k in range(n_steps + 1):
             self.steps = k
             self.t = start_time + k * step
+            if deadline is not None and k % _engine.TIMEOUT_CHECK == 0 and time.perf_counter() > deadline[0]:
+                message = f"the run took longer than its limit of {deadline[1]:.3f} s (wall clock)"
+                raise _Stop(Outcome("timeout", self.t, None, None, None, message))
             self.exchange(self.t)
             if k % decimate == 0 or k == n_steps:
                 self.store(self.t)

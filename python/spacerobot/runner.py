@@ -35,14 +35,20 @@ from spacerobot.scoring import (
     final_error,
     late_errors,
     nan_if_none,
+    outcome_class,
     peak,
     peak_of,
     system_convergence_time,
 )
 
+#: s: the default wall-clock limit of one run (a run of the native engine takes about 30 ms,
+#: of FMPy's loop about 0.2 s): past it the run's class is "timeout".
+CASE_TIMEOUT = 60.0
+
 RECORD = ["e0", "e1", "e2", "q_b", "sigma1", "sigma2", *LINK_MODES, *TORQUES]
 
-OUTCOME_COLUMNS = ["status", "t_end", "fmu", "variable"]
+# outcome: spacerobot.scoring's class; status: how the run ended (the engine's status).
+OUTCOME_COLUMNS = ["outcome", "status", "t_end", "fmu", "variable"]
 METRIC_COLUMNS = (
     [
         "tconv0",
@@ -125,6 +131,7 @@ def case_metrics(r) -> dict:
     complete = r.outcome.ok
     nan = float("nan")
     m = {
+        "outcome": "",
         "status": r.outcome.status,
         "t_end": float(r.outcome.time if r.outcome.time is not None else t[-1]),
         "fmu": r.outcome.fmu or "",
@@ -138,6 +145,7 @@ def case_metrics(r) -> dict:
     for i in range(3):
         m[f"late_e{i}"] = late[i]
     m["late_e"] = max(late) if complete else nan
+    m["outcome"] = outcome_class(r.outcome.status, late)
     m["final_e"] = final_error(r) if complete else nan
     m["max_q_b"] = peak(t, r["q_b"])
     m["steady_q_b"] = peak(t, r["q_b"], STEADY) if complete else nan
@@ -158,10 +166,11 @@ def run_case(
     step: float = STEP,
     reuse: bool = True,
     settings: dict | None = None,
+    timeout: float | None = CASE_TIMEOUT,
 ) -> dict:
     """One closed loop: the drawn nominal parameters into the controller (mode IFSM, and
     `settings`: other controller parameters, e.g. gains), the disturbance into d0..d2; the
-    row of the CSV. Never raises for a failing case."""
+    row of the CSV. Never raises for a failing case. timeout: the run's wall-clock limit [s]."""
     row = dict(case)
     params = {k: v for k, v in case.items() if k.startswith("nominal_")}
     params.update(settings or {})
@@ -180,6 +189,7 @@ def run_case(
                 start_values={"controller": {"mode": "IFSM", **params}},
                 record=RECORD,
                 disturbance=disturbance_of(case),
+                timeout=timeout,
             )
         finally:
             if not reuse:
@@ -193,7 +203,12 @@ def run_case(
                 _forget(sessions, key)
         row.update({c: float("nan") for c in METRIC_COLUMNS})
         row.update(
-            status="exception", t_end=float("nan"), fmu="", variable="", message=f"{type(e).__name__}: {e}"[:300]
+            outcome=outcome_class("exception", []),
+            status="exception",
+            t_end=float("nan"),
+            fmu="",
+            variable="",
+            message=f"{type(e).__name__}: {e}"[:300],
         )
         instance_run = 0
     row["wall"] = time.perf_counter() - t0
@@ -203,11 +218,17 @@ def run_case(
 
 
 def run_chunk(
-    plant: str, controller: str, cases: list[dict], stop_time: float = STOP, step: float = STEP, settings=None
+    plant: str,
+    controller: str,
+    cases: list[dict],
+    stop_time: float = STOP,
+    step: float = STEP,
+    settings=None,
+    timeout: float | None = CASE_TIMEOUT,
 ):
     """`run_case` for each of `cases` (one Dask task for several runs: a task costs the
     scheduler and the worker a few milliseconds, a run of the native engine about ten)."""
-    return [run_case(plant, controller, c, stop_time, step, settings=settings) for c in cases]
+    return [run_case(plant, controller, c, stop_time, step, settings=settings, timeout=timeout) for c in cases]
 
 
 def chunks(items: list, workers: int, per_worker: int = 8, largest: int = 16) -> list[list]:
@@ -265,6 +286,7 @@ def _lost(case, e):
     return dict(
         case,
         **{c: float("nan") for c in METRIC_COLUMNS},
+        outcome=outcome_class("exception", []),
         status="exception",
         t_end=float("nan"),
         fmu="",
@@ -293,12 +315,14 @@ def run_cases(
     wait_for_workers=1,
     timeout=60.0,
     run_timeout=None,
+    case_timeout=CASE_TIMEOUT,
 ) -> SweepResult:
     """Run `cases` on `client`'s workers, in chunks of consecutive cases (`chunks`, one
     task each); rows in case order.
 
     timeout: for the first worker to be there; run_timeout: for all the cases (None: no
-    limit; a TimeoutError after it, the unfinished tasks cancelled)."""
+    limit; a TimeoutError after it, the unfinished tasks cancelled); case_timeout: the
+    wall-clock limit of each run (its class is "timeout" past it)."""
     from distributed import as_completed
 
     plant, controller = str(Path(plant or plant_fmu()).resolve()), str(Path(controller or controller_fmu()).resolve())
@@ -318,6 +342,7 @@ def run_cases(
             chunk,
             stop_time,
             step,
+            timeout=case_timeout,
             key=f"sweep-{tag}-{chunk[0]['index']}",
             pure=False,
         ): chunk
@@ -358,6 +383,7 @@ def run_cases(
         "runs_per_s": len(cases) / wall if wall > 0 else float("nan"),
         "stop_time": stop_time,
         "step": step,
+        "case_timeout": case_timeout,
         "plant": plant,
         "controller": controller,
     }
@@ -380,6 +406,7 @@ def sweep(
     n_workers: int | None = None,
     progress: bool = True,
     run_timeout: float | None = None,
+    case_timeout: float | None = CASE_TIMEOUT,
 ) -> SweepResult:
     """Cases first .. first+runs-1 of `seed`, on a LocalCluster or on `scheduler` (same code
     path). plant, controller: the FMUs' paths (default: `spacerobot.plant_fmu()` and
@@ -397,7 +424,17 @@ def sweep(
     )
     t0 = time.perf_counter()
     with connect(scheduler, n_workers) as client:
-        result = run_cases(client, cases, plant, controller, stop_time, step, progress, run_timeout=run_timeout)
+        result = run_cases(
+            client,
+            cases,
+            plant,
+            controller,
+            stop_time,
+            step,
+            progress,
+            run_timeout=run_timeout,
+            case_timeout=case_timeout,
+        )
     result.info.update(
         seed=seed,
         first=first,

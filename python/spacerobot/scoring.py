@@ -17,13 +17,20 @@ cases and a tuner's candidates:
   convergence time);
 - peaks: max |x| over the run, or over t >= STEADY (after the initial transient), of the
   base vibration q_b, the joint deflections sigma_k = q_mk - q_k (Eq. (11)), the link
-  modal coordinates delta_kj and the torques tau.
+  modal coordinates delta_kj and the torques tau;
+- the outcome class of a study's run (spacerobot-scores' Class, `outcome_class`):
+  "tracks" (ran to the stop time and tracks), "off_track" (ran to the stop time, does
+  not track), "diverged" (a discard: the plant's domain was left; a non-finite value; a
+  bound), "fmu_error" (fmi2Error / fmi2Fatal, or the run could not be made), "timeout"
+  (the run's wall-clock limit passed); and a share of runs with its 95 % Wilson interval
+  (`Share`).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -114,3 +121,51 @@ def nan_if_none(x: float | None) -> float:
 def is_missing(x: float | None) -> bool:
     """A score that does not exist: None or NaN."""
     return x is None or math.isnan(x)
+
+
+#: The outcome classes of a study's runs [(name, label)], in report order (spacerobot-scores' Class).
+CLASSES: tuple[tuple[str, str], ...] = tuple(_engine.classes())
+#: The label of each class name ("off_track" -> "off track").
+LABELS: dict[str, str] = dict(CLASSES)
+TRACKS = "tracks"
+
+
+def outcome_class(status: str, late_errors: Iterable[float | None]) -> str:
+    """The class name of a run from its status ("ok", "discard", ..., or "exception") and its
+    late errors (max |e_i| for t >= LATE; None or NaN where the run has none)."""
+    return _engine.classify(status, [None if is_missing(x) else float(x) for x in late_errors])
+
+
+def row_class(row) -> str:
+    """The class of a study's row (its `outcome` column, else from status and late_e0..2)."""
+    if row.get("outcome"):
+        return row["outcome"]
+    return outcome_class(row["status"], [row.get(f"late_e{i}", float("nan")) for i in range(3)])
+
+
+@dataclass(frozen=True)
+class Share:
+    """k of n, with its 95 % Wilson interval [lo, hi] (spacerobot-scores' wilson)."""
+
+    k: int
+    n: int
+
+    @property
+    def value(self) -> float:
+        return self.k / self.n if self.n else float("nan")
+
+    @property
+    def interval(self) -> tuple[float, float]:
+        ci = _engine.wilson(self.k, self.n)
+        return (float("nan"), float("nan")) if ci is None else ci
+
+    def __str__(self):
+        if not self.n:
+            return "0 of 0"
+        lo, hi = self.interval
+        return f"{self.k} of {self.n} = {100 * self.value:.1f} % [{100 * lo:.1f} %, {100 * hi:.1f} %]"
+
+
+def tracking_share(rows) -> Share:
+    """The share of `rows` (a study's rows) whose class is "tracks"."""
+    return Share(sum(row_class(r) == TRACKS for r in rows), len(rows))

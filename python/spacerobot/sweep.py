@@ -17,8 +17,9 @@ Case i (i = 0, 1, ...) draws, from numpy's default_rng(SeedSequence([seed, i])) 
     uses a sin(t) instead (reproduce.py's check), `mixed` draws one of the two per case.
 Each case is the paper's scenario otherwise: controller mode IFSM, 10 s at 1 ms.
 
-Metrics per case (definitions in spacerobot.scoring): outcome (ok, or the
-plant's / controller's discard / error with the variable it names, nonfinite, ...),
+Metrics per case (definitions in spacerobot.scoring): the outcome class (tracks, off_track,
+diverged, fmu_error, timeout: every report counts these), the status behind it (ok, or the
+plant's / controller's discard / error with the variable it names, nonfinite, timeout ...),
 convergence time tconv_i = first time after which |e_i| stays below 0.0199 rad
 (scoring.convergence_time) and the system's tconv = max_i tconv_i, the late tracking
 error max |e_i| over t >= 5.6 s (scoring.LATE), the final |e_i|, the peak base
@@ -35,8 +36,12 @@ results bit for bit as a fresh one (tests/test_sweep.py). Every worker imports t
 package (installed into the worker's Python: `pip install -e python/`), and the FMU paths
 must be valid there: true on this machine and on a shared file system; with remote
 workers, put the FMUs at the same path there. Writes OUT/sweep.csv (one row per case, floats
-written with repr: exact), OUT/sweep.png (distributions, outcome counts) and
-OUT/summary.md (counts, percentiles; also printed).
+written with repr: exact), OUT/sweep.png (distributions by class, the classes stacked, the
+tracking share per decile of the top causes) and OUT/summary.md (also printed): first the
+tracking share with its 95 % Wilson interval, then the classes with their peaks,
+percentiles, and a logistic regression of failure on every drawn quantity
+(spacerobot.causes). `--sensitivity morris|sobol` runs SALib's design instead
+(spacerobot.sensitivity).
 
 From Python: `spacerobot.sweep.sweep(runs, seed, ..., scheduler=None | "tcp://...")` returns the
 rows; a script that starts the LocalCluster needs the `if __name__ == "__main__":` guard
@@ -54,8 +59,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from spacerobot import FMU_HELP, controller_fmu, fmu_argument, plant_fmu
+from spacerobot import FMU_HELP, controller_fmu, fmu_argument, plant_fmu, sensitivity
 from spacerobot.runner import (
+    CASE_TIMEOUT,
     INFO_COLUMNS,
     METRIC_COLUMNS,
     OUTCOME_COLUMNS,
@@ -153,17 +159,34 @@ def main(argv=None):
         default="constant",
         help="constant (the paper's reading, default), sine (a sin t) or mixed (one of the two per case)",
     )
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=CASE_TIMEOUT,
+        help=f"wall-clock limit of one run [s] (default {CASE_TIMEOUT:g}): past it the run's outcome is timeout",
+    )
+    p.add_argument(
+        "--sensitivity",
+        choices=sensitivity.METHODS,
+        help="instead of random draws, a global sensitivity analysis (SALib) of the late error, max |q_b| and "
+        "max |tau| to the drawn quantities: morris (screening, --runs // (D + 1) trajectories) or sobol "
+        "(first-order and total indices, N (D + 2) runs); see spacerobot.sensitivity",
+    )
     p.add_argument("--plant", help=f"the plant FMU ({FMU_HELP})")
     p.add_argument("--controller", help=f"the controller FMU ({FMU_HELP})")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
     if args.runs < 1 or args.seed < 0 or args.first < 0:
         p.error("--runs must be >= 1, --seed and --first >= 0")
+    if not (args.timeout > 0):
+        p.error("--timeout must be > 0")
     if args.scheduler and args.n_workers:
         p.error("--n-workers sizes the embedded LocalCluster; with --scheduler the workers are the scheduler's")
     args.plant = fmu_argument(p, args.plant, plant_fmu)
     args.controller = fmu_argument(p, args.controller, controller_fmu)
-    command = "spacerobot-sweep " + " ".join(argv if argv is not None else sys.argv[1:])
+    command = ("spacerobot-sweep " + " ".join(argv if argv is not None else sys.argv[1:])).strip()
+    if args.sensitivity:
+        return _sensitivity(p, args, command)
     result = sweep(
         args.runs,
         args.seed,
@@ -179,10 +202,40 @@ def main(argv=None):
         args.scheduler,
         args.n_workers,
         progress=not args.no_progress,
+        case_timeout=args.timeout,
     )
-    text = write_outputs(result, args.out, command.strip())
+    text = write_outputs(result, args.out, command)
     print(text)
     print(f"wrote {Path(args.out) / 'sweep.csv'}, sweep.png, summary.md")
+    return 0
+
+
+def _sensitivity(p, args, command):
+    """`--sensitivity`: SALib's design run as the sweep's cases, and its indices."""
+    if args.first:
+        p.error("--first does not apply to a sensitivity design")
+    try:
+        s, result = sensitivity.run(
+            args.sensitivity,
+            args.runs,
+            args.seed,
+            args.plant,
+            args.controller,
+            args.stop,
+            args.step,
+            args.spread,
+            args.d_max,
+            args.disturbance,
+            args.length_spread,
+            args.scheduler,
+            args.n_workers,
+            progress=not args.no_progress,
+            case_timeout=args.timeout,
+        )
+    except ValueError as e:
+        p.error(str(e))
+    print(sensitivity.write_outputs(s, result, args.out, command))
+    print(f"wrote {Path(args.out) / 'sensitivity.csv'}, sensitivity.png, sensitivity.md, runs.csv")
     return 0
 
 

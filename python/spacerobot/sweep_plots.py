@@ -1,18 +1,19 @@
-"""OUT/sweep.png: the metrics' histograms, the outcomes and the failure share vs the
-most related draws. matplotlib is imported when a figure is drawn, not with this module."""
+"""OUT/sweep.png: the metrics' histograms (by outcome class), the outcome classes stacked,
+and the tracking share per bin of the quantities the regression ranks first
+(spacerobot.causes), with 95 % intervals. matplotlib is imported when a figure is drawn,
+not with this module."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from spacerobot import causes
 from spacerobot.runner import SweepResult
-from spacerobot.sampling import nominal_parameters
-from spacerobot.scoring import (
-    LATE,
-    STEADY,
-    THRESHOLD,
-)
-from spacerobot.sweep_report import as_array, outcome_label, sensitivity
+from spacerobot.scoring import LABELS, LATE, STEADY, THRESHOLD, tracking_share
+from spacerobot.sweep_report import as_array, by_class
+
+#: A colour per outcome class.
+COLOURS = {"tracks": "C2", "off_track": "C1", "diverged": "C3", "fmu_error": "C4", "timeout": "C7"}
 
 
 def _bins(x, logx):
@@ -67,82 +68,98 @@ def _hist(ax, series, title, xlabel, logx=False, vline=None, note=""):
     ax.grid(True, alpha=0.3)
 
 
+def _classes(rows, key, scale=1.0, only=None):
+    """[(label, values, colour)] of column `key` for each class with runs (`only`: those classes)."""
+    return [
+        (LABELS[name], as_array(members, key) * scale, COLOURS[name])
+        for name, members in by_class(rows).items()
+        if members and (only is None or name in only)
+    ]
+
+
 def _metric_histograms(axes, rows):
     """Panels (0, 0) ... (1, 0): convergence time, peak base vibration, late error, link vibration."""
-    ok = [r for r in rows if r["status"] == "ok"]
-    failed = [r for r in rows if r["status"] != "ok"]
-    tconv = as_array(ok, "tconv")
+    complete = ("tracks", "off_track")
+    ran = [r for name, members in by_class(rows).items() if name in complete for r in members]
+    tconv = as_array(ran, "tconv")
     _hist(
         axes[0, 0],
-        [("ok", tconv, "C0")],
+        [("ran to the end", tconv, "C0")],
         "convergence time (all |e_i| < 0.0199 rad after it)",
         "t_conv [s]",
-        note=f"{int(np.sum(np.isnan(tconv)))} of {len(ok)} ok runs never settle",
+        note=f"{int(np.sum(np.isnan(tconv)))} of {len(ran)} runs to the end never settle",
     )
     _hist(
         axes[0, 1],
-        [
-            ("ok", as_array(ok, "max_q_b") * 1e3, "C0"),
-            ("not ok (up to its end)", as_array(failed, "max_q_b") * 1e3, "C3"),
-        ],
-        "peak base vibration max |q_b|",
+        _classes(rows, "max_q_b", 1e3),
+        "peak base vibration max |q_b| (up to where each run ended)",
         "max |q_b| [mm]",
         logx=True,
     )
     _hist(
         axes[0, 2],
-        [("ok", as_array(ok, "late_e"), "C0")],
+        _classes(rows, "late_e", only=complete),
         f"late tracking error max_i max_(t≥{LATE:g} s) |e_i|",
         "[rad]",
         logx=True,
         vline=THRESHOLD,
-        note="dotted: 0.0199 rad",
+        note=f"dotted: the tracking level {THRESHOLD} rad",
     )
     _hist(
         axes[1, 0],
-        [(f"|{k}|", as_array(ok, f"steady_{k}") * 1e3, c) for k, c in (("delta11", "C0"), ("delta21", "C1"))],
-        f"link vibration max |δ11|, |δ21| for t ≥ {STEADY:g} s (ok runs)",
+        [(f"|{k}|", as_array(ran, f"steady_{k}") * 1e3, c) for k, c in (("delta11", "C0"), ("delta21", "C1"))],
+        f"link vibration max |δ11|, |δ21| for t ≥ {STEADY:g} s (runs to the end)",
         "[mm]",
         logx=True,
     )
 
 
 def _outcome_bars(ax, rows):
-    """Panel (1, 1): the number of cases per outcome, most frequent first."""
-    counts = {}
-    for r in rows:
-        counts[outcome_label(r)] = counts.get(outcome_label(r), 0) + 1
-    labels = sorted(counts, key=lambda k: -counts[k])
-    ax.bar(range(len(labels)), [counts[k] for k in labels], color=["C2" if k == "ok" else "C3" for k in labels])
-    ax.set_xticks(range(len(labels)))
-    ax.set_xticklabels(labels, rotation=20, ha="right", fontsize=8)
-    ax.set_title(f"outcomes of {len(rows)} cases", fontsize=10)
-    ax.set_ylabel("cases")
+    """Panel (1, 1): one bar stacked by outcome class, each segment labelled with its count."""
+    n, bottom = len(rows), 0
+    for name, members in by_class(rows).items():
+        k = len(members)
+        if k:
+            ax.bar([0], [100 * k / n], bottom=[bottom], color=COLOURS[name], width=0.5, label=f"{LABELS[name]}: {k}")
+            ax.text(0, bottom + 50 * k / n, f"{LABELS[name]} {k}", ha="center", va="center", fontsize=8)
+            bottom += 100 * k / n
+    ax.set_xlim(-1, 1.6)
+    ax.set_xticks([])
+    ax.set_ylim(0, 100)
+    ax.set_ylabel("share of the cases [%]")
+    ax.set_title(f"outcomes of {n} cases; tracks {tracking_share(rows)}", fontsize=9)
+    ax.legend(fontsize=7, loc="center right")
     ax.grid(True, axis="y", alpha=0.3)
 
 
-def _failure_share(ax, rows, controller):
-    """Panel (1, 2): share of runs that do not reach the stop time, in 5 bins of the 3 drawn
-    quantities most related to it."""
-    defaults = nominal_parameters(controller)
-    fail = np.array([r["status"] != "ok" for r in rows], dtype=float)
-    for j, (name, cf, _) in enumerate(sensitivity(rows)[:3]):
-        x = as_array(rows, name) / defaults.get(name, 1.0)
-        edges = np.linspace(x.min(), x.max() + 1e-12, 6)
-        which = np.clip(np.digitize(x, edges) - 1, 0, 4)
-        share = [fail[which == b].mean() if np.any(which == b) else np.nan for b in range(5)]
-        centres = (edges[:-1] + edges[1:]) / 2
-        ax.plot(centres, share, "o-", color=f"C{j}", label=f"{name}, r = {cf:+.2f}")
+def _tracking_share(ax, rows):
+    """Panel (1, 2): the tracking share, with its 95 % interval, in equally filled bins of the
+    3 drawn quantities the logistic regression ranks first (x: the bin's middle percentile)."""
+    ranked = causes.causes(rows).ranked()[:3]
+    bins = 10 if len(rows) >= 200 else 5
+    for j, name in enumerate(ranked):
+        shares = causes.decile_shares(rows, name, bins)
+        x = 100 * (np.arange(len(shares)) + 0.5) / len(shares) + 1.2 * (j - 1)  # side by side
+        y = np.array([s.value for *_, s in shares])
+        ci = np.array([s.interval for *_, s in shares])
+        label = f"{name} ({shares[0][0]:.4g} … {shares[-1][1]:.4g})"
+        ax.errorbar(x, y, yerr=[y - ci[:, 0], ci[:, 1] - y], fmt="o-", color=f"C{j}", capsize=2, label=label)
+    if not ranked:
+        ax.text(0.5, 0.5, "every run tracks: no failure to explain", transform=ax.transAxes, ha="center", fontsize=9)
+    ax.set_xlim(0, 100)
     ax.set_ylim(-0.05, 1.05)
-    ax.set_xlabel("drawn value / default (amplitudes: N.m)")
-    ax.set_ylabel("share not ok")
-    ax.set_title("failure share vs the 3 most related draws", fontsize=10)
-    ax.legend(fontsize=7, loc="best")
+    ax.set_xlabel("percentile of the drawn quantity (the bin's middle)")
+    ax.set_ylabel("share that tracks (95 % interval)")
+    ax.set_title(
+        f"tracking share per {'decile' if bins == 10 else 'quintile'} of the quantities ranked first", fontsize=9
+    )
+    if ranked:
+        ax.legend(fontsize=7, loc="lower left")
     ax.grid(True, alpha=0.3)
 
 
 def plot(result: SweepResult, path):
-    """sweep.png: the metrics' histograms, the outcomes and the failure share vs the most related draws."""
+    """sweep.png: the metrics' histograms, the outcome classes and the tracking share per bin of the top causes."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -152,13 +169,13 @@ def plot(result: SweepResult, path):
     fig, axes = plt.subplots(2, 3, figsize=(14, 7.5))
     _metric_histograms(axes, rows)
     _outcome_bars(axes[1, 1], rows)
-    _failure_share(axes[1, 2], rows, result.info["controller"])
+    _tracking_share(axes[1, 2], rows)
     info = result.info
     fig.suptitle(
         f"Monte Carlo sweep: {len(rows)} cases, seed {info['seed']}, nominal lengths "
         f"±{info['length_spread'] * 100:g} %, other nominal_* ±{info['spread'] * 100:g} %, "
         f"d ({info['disturbance']}) ∈ [0, {info['d_max']:g}] N.m, IFSM, {info['stop_time']:g} s at "
-        f"{info['step'] * 1e3:g} ms",
+        f"{info['step'] * 1e3:g} ms step",
         fontsize=11,
     )
     fig.tight_layout()

@@ -1,5 +1,7 @@
 """A sweep's tables: OUT/sweep.csv (one row per case, floats written exactly) and the
-summary markdown (outcome counts, percentiles, which draws go with failure)."""
+summary markdown: first the tracking share with its 95 % interval, then the outcome
+classes (spacerobot.scoring) with their peaks, percentiles, and what goes with failure
+(spacerobot.causes)."""
 
 from __future__ import annotations
 
@@ -10,14 +12,20 @@ from pathlib import Path
 
 import numpy as np
 
+from spacerobot import causes
 from spacerobot.runner import INFO_COLUMNS, METRIC_COLUMNS, OUTCOME_COLUMNS, SweepResult
 from spacerobot.sampling import D_INPUTS
 from spacerobot.scoring import (
+    CLASSES,
+    LABELS,
     LATE,
     LINK_MODES,
     STEADY,
     THRESHOLD,
-    tracks,
+    TRACKS,
+    Share,
+    row_class,
+    tracking_share,
 )
 
 
@@ -52,7 +60,7 @@ def write_csv(rows, path):
 
 def read_csv(path):
     """Rows as dicts, numbers as float/int (empty = NaN): the inverse of write_csv."""
-    text = {"seed", "index", "d_shape", "status", "fmu", "variable", "message", "worker", "instance_run"}
+    text = {"seed", "index", "d_shape", "outcome", "status", "fmu", "variable", "message", "worker", "instance_run"}
     out = []
     with open(path, newline="") as f:
         for row in csv.DictReader(f):
@@ -69,6 +77,7 @@ def read_csv(path):
 
 
 def outcome_label(row):
+    """How a run ended, in detail: its status and the variable named ("discard (delta11)")."""
     return row["status"] + (f" ({row['variable']})" if row["variable"] else "")
 
 
@@ -77,24 +86,80 @@ def as_array(rows, key):
     return np.array([r[key] for r in rows], dtype=float)
 
 
-def summary_markdown(result: SweepResult, command: str) -> str:
-    rows, info = result.rows, result.info
+def by_class(rows) -> dict[str, list[dict]]:
+    """The rows of each outcome class (every class, in report order; some may be empty)."""
+    out = {name: [] for name, _ in CLASSES}
+    for r in rows:
+        out[row_class(r)].append(r)
+    return out
+
+
+#: The peaks reported per class (the largest over its runs, up to where each ended): (column, header, unit).
+CLASS_PEAKS = (("max_q_b", "max abs q_b", "m"), ("max_tau", "max abs τ", "N.m"), ("max_delta", "max abs δ", "m"))
+
+
+def _largest(rows, key) -> str:
+    x = as_array(rows, key) if rows else np.array([])
+    x = x[~np.isnan(x)]
+    return f"{x.max():.4g}" if len(x) else "—"
+
+
+def headline(rows, info) -> str:
+    """The summary's first line: the tracking share with its 95 % interval."""
+    if info["stop_time"] <= LATE:
+        return f"**No run can track: they end before {LATE:g} s** (stop time {info['stop_time']:g} s)."
+    return (
+        f"**Tracks: {tracking_share(rows)}** (95 % Wilson interval; tracks = runs to {info['stop_time']:g} s "
+        f"with every |e_i| < {THRESHOLD} rad for t ≥ {LATE:g} s)."
+    )
+
+
+def outcome_table(rows) -> list[str]:
+    """Cases, share (with its interval) and the largest peaks of each class; the statuses behind each."""
     n = len(rows)
-    ok = [r for r in rows if r["status"] == "ok"]
+    head = " | ".join(f"{h} [{u}]" for _, h, u in CLASS_PEAKS)
+    out = [f"| outcome | cases | share [95 % interval] | {head} |", "|---|---|---|" + "---|" * len(CLASS_PEAKS)]
+    classes = by_class(rows)
+    for name, members in classes.items():
+        peaks = " | ".join(_largest(members, key) for key, _, _ in CLASS_PEAKS)
+        out.append(f"| {LABELS[name]} | {len(members)} | {_percent(Share(len(members), n))} | {peaks} |")
+    details = [
+        f"{LABELS[name]}: " + ", ".join(f"{label} {c}" for label, c in _counts(members))
+        for name, members in classes.items()
+        if members and name not in (TRACKS, "off_track")
+    ]
+    if details:
+        out += ["", "How they ended: " + "; ".join(details) + "."]
+    return out
+
+
+def _counts(rows):
     counts = {}
     for r in rows:
         counts[outcome_label(r)] = counts.get(outcome_label(r), 0) + 1
-    tconv = as_array(ok, "tconv")
-    late = as_array(ok, "late_e")
+    return sorted(counts.items(), key=lambda kv: -kv[1])
+
+
+def _percent(share: Share) -> str:
+    lo, hi = share.interval
+    return f"{100 * share.value:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
+def summary_markdown(result: SweepResult, command: str) -> str:
+    rows, info = result.rows, result.info
+    n = len(rows)
+    complete = [r for r in rows if row_class(r) in (TRACKS, "off_track")]
     out = [
         "# Monte Carlo sweep of the closed loop (IFSM)",
+        "",
+        headline(rows, info),
         "",
         f"`{command}` ({time.strftime('%Y-%m-%d %H:%M')}): {n} cases (index {info['first']} … "
         f"{info['first'] + n - 1}, seed {info['seed']}), {info['stop_time']:g} s at a {info['step'] * 1e3:g} ms "
         f"step; the controller's nominal lengths uniform within ±{info['length_spread'] * 100:g} % and every "
         f"other nominal_* parameter within ±{info['spread'] * 100:g} % of its default "
         f"(plant at the paper's values); disturbance on d0, d1, d2: {info['disturbance']}, amplitude uniform in "
-        f"[0, {info['d_max']:g}] N.m per channel.",
+        f"[0, {info['d_max']:g}] N.m per channel; a run's wall-clock limit {info.get('case_timeout')} s.",
         f"Dask: {info['scheduler']}, {info['workers']} worker processes; {info['wall']:.1f} s for the runs "
         f"({info['runs_per_s']:.2f} runs/s; {info['simulated']:.0f} s simulated, as the runs that are discarded "
         f"stop early: {info['simulated'] / info['wall']:.1f} simulated s per s), {info['total_wall']:.1f} s "
@@ -102,27 +167,12 @@ def summary_markdown(result: SweepResult, command: str) -> str:
         "",
         "## Outcomes",
         "",
-        "| outcome | cases | share |",
-        "|---|---|---|",
-    ]
-    for label, c in sorted(counts.items(), key=lambda kv: -kv[1]):
-        out.append(f"| {label} | {c} | {100 * c / n:.1f} % |")
-    settled = int(np.sum(~np.isnan(tconv)))
-    n_track = sum(tracks([x]) for x in late)
-    track = (
-        f"{n_track} track (max |e_i| < {THRESHOLD} rad for t ≥ {LATE:g} s)"
-        if info["stop_time"] > LATE
-        else f"none has a late error (the runs end before {LATE:g} s)"
-    )
-    out += [
-        "",
-        f"Of the {len(ok)} runs that reached the stop time, {settled} settle (all |e_i| below "
-        f"{THRESHOLD} rad up to the end) and {track}.",
+        *outcome_table(rows),
         "",
     ]
-    if ok:
+    if complete:
         out += [
-            "## Percentiles over the runs that reached the stop time",
+            "## Percentiles over the runs that reached the stop time (tracks and off track)",
             "",
             "| metric | unit | min | 5 % | 50 % | 95 % | max | n |",
             "|---|---|---|---|---|---|---|---|",
@@ -137,46 +187,16 @@ def summary_markdown(result: SweepResult, command: str) -> str:
             ("max_tau", "N.m", "peak torque max |τ|"),
             ("steady_tau", "N.m", f"max |τ|, t ≥ {STEADY:g} s"),
         ):
-            x = as_array(ok, key)
+            x = as_array(complete, key)
             x = x[~np.isnan(x)]
             if len(x) == 0:
                 out.append(f"| {what} | {unit} | — | — | — | — | — | 0 |")
                 continue
             p = np.percentile(x, [0, 5, 50, 95, 100])
             out.append(f"| {what} | {unit} | " + " | ".join(f"{v:.4g}" for v in p) + f" | {len(x)} |")
-    sens = sensitivity(rows)
-    if sens:
-        out += [
-            "",
-            "## Which drawn quantity goes with failure (Pearson correlation over all cases)",
-            "",
-            "| quantity | corr. with outcome ≠ ok | corr. with late error (ok runs) |",
-            "|---|---|---|",
-        ]
-        for name, cf, cl in sens[:8]:
-            out.append(f"| {name} | " + " | ".join("—" if math.isnan(c) else f"{c:+.2f}" for c in (cf, cl)) + " |")
+        out.append("")
+    out += causes.markdown(causes.causes(rows), rows)
     return "\n".join(out) + "\n"
-
-
-def _corr(x, y):
-    k = ~(np.isnan(x) | np.isnan(y))
-    if k.sum() < 3 or np.std(x[k]) == 0 or np.std(y[k]) == 0:
-        return float("nan")
-    return float(np.corrcoef(x[k], y[k])[0, 1])
-
-
-def sensitivity(rows):
-    """[(drawn quantity, corr. with failure, corr. with late_e over ok runs)], most related to failure first."""
-    names = [k for k in rows[0] if k.startswith("nominal_")] + [f"{n}_amp" for n in D_INPUTS]
-    fail = np.array([r["status"] != "ok" for r in rows], dtype=float)
-    ok = [r for r in rows if r["status"] == "ok"]
-    res = []
-    for name in names:
-        cf = _corr(as_array(rows, name), fail)
-        cl = _corr(as_array(ok, name), np.log10(as_array(ok, "late_e"))) if len(ok) >= 3 else float("nan")
-        res.append((name, cf, cl))
-    res.sort(key=lambda x: -(abs(x[1]) if not math.isnan(x[1]) else abs(x[2]) if not math.isnan(x[2]) else -1))
-    return res
 
 
 def write_outputs(result: SweepResult, out, command="spacerobot-sweep"):

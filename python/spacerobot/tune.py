@@ -80,7 +80,18 @@ SPACE = [
     Param("beta2", 0.5, 20.0),
 ]
 
-SCORES = ["tracking", "max_q_b", "max_sigma", "max_delta", "max_tau", "robustness", "feasible", "paper_status"]
+SCORES = [
+    "tracking",
+    "max_q_b",
+    "max_sigma",
+    "max_delta",
+    "max_tau",
+    "robustness",
+    "robust_outcomes",
+    "feasible",
+    "paper_outcome",
+    "paper_status",
+]
 
 
 def defaults(controller: str, space=SPACE) -> dict[str, float]:
@@ -115,8 +126,8 @@ def paper_case(controller: str) -> dict:
 
 
 def tracks(row) -> bool:
-    """A sweep row's run reached the stop time and tracks (scoring.tracks on its late error)."""
-    return row["status"] == "ok" and scoring.tracks([row["late_e"]])
+    """A sweep row's class is "tracks" (spacerobot.scoring.row_class)."""
+    return scoring.row_class(row) == scoring.TRACKS
 
 
 def score(paper: dict, robust: list[dict]) -> dict:
@@ -132,11 +143,20 @@ def score(paper: dict, robust: list[dict]) -> dict:
         "max_sigma": val("max_sigma"),
         "max_delta": val("max_delta"),
         "max_tau": paper["max_tau"] if ok else float("nan"),
-        "robustness": sum(tracks(r) for r in robust) / len(robust) if robust else 0.0,
+        "robustness": scoring.tracking_share(robust).value if robust else 0.0,
+        # the draws' classes, e.g. "tracks 96, off_track 3, diverged 1"
+        "robust_outcomes": ", ".join(f"{c} {k}" for c, k in _class_counts(robust)),
+        "paper_outcome": scoring.row_class(paper),
         "paper_status": paper["status"],
     }
     s["feasible"] = bool(ok and scoring.tracks([s["tracking"]]) and s["max_q_b"] <= Q_B_BOUND)
     return s
+
+
+def _class_counts(rows):
+    """(class name, count) of the classes that occur in `rows`, in report order."""
+    counts = [(name, sum(scoring.row_class(r) == name for r in rows)) for name, _ in scoring.CLASSES]
+    return [(name, k) for name, k in counts if k]
 
 
 @dataclass
@@ -328,16 +348,17 @@ def summary_markdown(result: TuneResult, command: str) -> str:
         f"{len(feasible)} candidates meet the paper's bounds (tracking < {THRESHOLD} rad after {LATE:g} s, "
         f"max |q_b| ≤ {Q_B_BOUND} m).",
         "",
-        "| candidate | robustness | tracking [rad] | max abs q_b [m] | max abs σ [rad] | max abs δ [m] | "
-        "max abs τ [N.m] | meets the bounds |",
-        "|---|---|---|---|---|---|---|---|",
+        "| candidate | robustness [95 % interval] | draws by outcome | tracking [rad] | max abs q_b [m] | "
+        "max abs σ [rad] | max abs δ [m] | max abs τ [N.m] | meets the bounds |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     top = sorted(feasible, key=lambda r: (-r["robustness"], r["tracking"]))[:10]
     for r in [base] + [r for r in top if r is not base]:
         name = f"{r['candidate']}" + (" (defaults)" if r is base else "") + (" (chosen)" if r is best else "")
         out.append(
-            f"| {name} | {r['robustness']:.3f} | {r['tracking']:.4g} | {r['max_q_b']:.4g} | {r['max_sigma']:.3g} | "
-            f"{r['max_delta']:.3g} | {r['max_tau']:.4g} | {'yes' if r['feasible'] else 'no'} |"
+            f"| {name} | {_robustness(r, info['draws'])} | {r['robust_outcomes'] or '—'} | {r['tracking']:.4g} | "
+            f"{r['max_q_b']:.4g} | {r['max_sigma']:.3g} | {r['max_delta']:.3g} | {r['max_tau']:.4g} | "
+            f"{'yes' if r['feasible'] else 'no'} |"
         )
     if best is not None:
         out += ["", f"Chosen: candidate {best['candidate']}:", ""]
@@ -345,6 +366,14 @@ def summary_markdown(result: TuneResult, command: str) -> str:
     else:
         out += ["", "No candidate meets the paper's bounds."]
     return "\n".join(out) + "\n"
+
+
+def _robustness(row, draws: int) -> str:
+    """A candidate's robustness with its 95 % Wilson interval (its draws ran if its paper run did)."""
+    if not row["robust_outcomes"]:
+        return "— (no draws: the paper run failed)"
+    lo, hi = scoring.Share(round(row["robustness"] * draws), draws).interval
+    return f"{row['robustness']:.3f} [{lo:.3f}, {hi:.3f}]"
 
 
 def write_outputs(result: TuneResult, out, command) -> str:
