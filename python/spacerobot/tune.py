@@ -292,7 +292,7 @@ def write_csv(rows, path):
             w.writerow([repr(r[c]) if isinstance(r[c], float) else r[c] for c in cols])
 
 
-def plot(rows, path):
+def plot(rows, path, info):
     """pareto.png: tracking vs vibration vs robustness, the feasible candidates and the front marked."""
     import matplotlib
 
@@ -326,7 +326,12 @@ def plot(rows, path):
         ax.set_ylabel(labels[b])
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7, loc="best")
-    fig.suptitle(f"Tuning: {len(rows)} candidates (optuna TPE, multi-objective)", fontsize=11)
+    fig.suptitle(
+        f"Tuning: {len(rows)} candidates (optuna TPE, multi-objective, seed {info['seed']}), robustness on "
+        f"{info['draws']} nominal models (lengths ±{info['length_spread'] * 100:g} %, other nominal_* "
+        f"±{info['spread'] * 100:g} %), no disturbance, IFSM, 10 s at {runner.STEP * 1e3:g} ms step",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -380,7 +385,7 @@ def write_outputs(result: TuneResult, out, command) -> str:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     write_csv(result.rows, out / "candidates.csv")
-    plot(result.rows, out / "pareto.png")
+    plot(result.rows, out / "pareto.png", result.info)
     text = summary_markdown(result, command)
     (out / "summary.md").write_text(text, encoding="utf-8")
     return text
