@@ -4,11 +4,15 @@
   $SPACEROBOT_DIST alone if set, else ./dist, else the source tree's dist/; a missing FMU
   is an error that names every place looked at;
 - importing the studies (reproduce, sweep, tune; what Dask workers import) loads no
-  matplotlib: only drawing does.
+  matplotlib: only drawing does;
+- each FMU's documentation/index.html lists its inputs and outputs as its model
+  description has them (generated from the same table) and every variable in its table.
 """
 
+import re
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -47,3 +51,22 @@ def test_importing_the_studies_loads_no_matplotlib():
     code = "import sys, spacerobot.reproduce, spacerobot.sweep, spacerobot.tune; print('matplotlib' in sys.modules)"
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert p.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("fmu", [spacerobot.PLANT_NAME, spacerobot.CONTROLLER_NAME])
+def test_the_documentation_is_the_model_descriptions(fmu):
+    from fmpy import read_model_description
+
+    path = DIST / fmu
+    md = read_model_description(str(path))
+    with zipfile.ZipFile(path) as z:
+        html = z.read("documentation/index.html").decode()
+    for causality, label in (("input", "Inputs"), ("output", "Outputs")):
+        names = [v.name for v in md.modelVariables if v.causality == causality]
+        listed = re.search(rf"<p>{label} \((\d+)\): (.*?)\.</p>", html)
+        assert listed, label
+        assert int(listed.group(1)) == len(names)
+        assert re.findall(r"<code>(.*?)</code>", listed.group(2)) == names
+    rows = [r for r in re.findall(r"<tr><td><code>(.*?)</code></td>", html) if not r.startswith("binaries/")]
+    assert rows == [v.name for v in md.modelVariables]
+    assert "at the measured state." not in html.replace("not at the measured state.", "")

@@ -25,8 +25,33 @@ const STYLE: &str = "body{font-family:sans-serif;max-width:70em;margin:2em auto}
     table{border-collapse:collapse}\
     td,th{border:1px solid #ccc;padding:.2em .5em;text-align:left}";
 
-/// The page: `intro_html` (what the model is, the paper reference), then every variable
-/// with causality, unit, start value and description.
+/// The names of the variables of causality `c`, as a comma-separated list of `<code>`.
+fn names_of(info: &ModelInfo, c: Causality) -> (usize, String) {
+    let names: Vec<String> = info
+        .variables
+        .iter()
+        .filter(|v| v.causality == c)
+        .map(|v| format!("<code>{}</code>", esc(v.name)))
+        .collect();
+    (names.len(), names.join(", "))
+}
+
+/// The interface in one paragraph, from the table: the inputs and outputs by name, the
+/// number of parameters.
+fn interface_html(info: &ModelInfo) -> String {
+    let (n_in, inputs) = names_of(info, Causality::Input);
+    let (n_out, outputs) = names_of(info, Causality::Output);
+    let (n_par, _) = names_of(info, Causality::Parameter);
+    let (n_calc, _) = names_of(info, Causality::CalculatedParameter);
+    format!(
+        "<p>Inputs ({n_in}): {inputs}.</p>\n<p>Outputs ({n_out}): {outputs}.</p>\n<p>{n_par} \
+         parameters and {n_calc} calculated parameters: the table below.</p>"
+    )
+}
+
+/// The page: `intro_html` (what the model is, the paper reference), the interface, then
+/// every variable with causality, unit, start value and description (all from the table
+/// but the intro).
 pub fn index_html(info: &ModelInfo, intro_html: &str) -> String {
     let mut rows = String::new();
     for v in info.variables {
@@ -71,6 +96,7 @@ pub fn index_html(info: &ModelInfo, intro_html: &str) -> String {
 <h1>{name} {version}</h1>
 <p>{description}</p>
 {intro_html}
+{interface}
 <p>FMI 2.0 Co-Simulation{me}. Default experiment: {t0} s to {t1} s, step {h} s, tolerance {tol}.
 Licence: {license}.</p>
 <h2>Variables</h2>
@@ -82,6 +108,7 @@ Licence: {license}.</p>
         name = esc(info.model_name),
         version = esc(info.version),
         description = esc(info.description),
+        interface = interface_html(info),
         me = if info.model_exchange {
             " and Model Exchange"
         } else {

@@ -40,15 +40,14 @@ fn fmus() -> Vec<Fmu> {
             package: "fmu-plant",
             info: fmu_plant::variables::info(),
             intro_html: "<p>The plant of the paper's Sec. 2: a planar floating base whose system \
-                centre of mass stays fixed, an elastic base spring (q_b), two Euler–Bernoulli \
-                links with two assumed sine modes each (delta11 … delta22), and two flexible \
-                (Spong) joints with motor rotors (qm1, qm2). Outputs are all 20 states, the joint \
-                deflections and the total mechanical energy; inputs are the base torque tau0, the \
-                motor torques tau_m1, tau_m2 and the disturbance torques d0, d1, d2 (held over \
-                each communication step). fmi2DoStep integrates with an error-controlled \
-                Dormand–Prince 5(4) method (rtol, atol; fmi2SetupExperiment's tolerance overrides \
-                rtol) or the paper's fixed-step RK4 (integrator = RK4, rk4_step). Derivation and \
-                checks: docs/MODEL.md of the project.</p>",
+                centre of mass stays fixed, an elastic base spring, two Euler–Bernoulli links with \
+                two assumed sine modes each, and two flexible (Spong) joints with motor rotors. \
+                Its outputs are its states and derived quantities, its inputs the torques and \
+                disturbances (held over each communication step). fmi2DoStep integrates with an \
+                error-controlled Dormand–Prince 5(4) method (fmi2SetupExperiment's tolerance \
+                overrides the relative one) or the paper's fixed-step RK4 (parameter \
+                <code>integrator</code>). Derivation and checks: docs/MODEL.md of the \
+                project.</p>",
         },
         Fmu {
             package: "fmu-controller",
@@ -58,12 +57,13 @@ fn fmus() -> Vec<Fmu> {
                 trajectory shaped by a virtual-force LQR, a fast-subsystem LQR on the base and \
                 joint deflections, flexible-joint compensation), IFSM_NV (without the vibration \
                 suppressors), ISM and ISM_NV (a conventional sliding mode s = de/dt + lambda e \
-                instead). Inputs are the plant's 20 states under the plant's output names; \
-                outputs are the plant's inputs tau0, tau_m1, tau_m2 (direct feedthrough) and \
-                diagnostics. The controller's model is its own (nominal_* parameters), so model \
-                uncertainty is a parameter change. The LQR gains are designed at \
-                fmi2ExitInitializationMode from the nominal model at the measured state. Choices \
-                the paper leaves open: docs/CONTROLLER.md of the project.</p>",
+                instead). Its inputs are the plant's states under the plant's output names, its \
+                outputs the plant's torque inputs (direct feedthrough) and diagnostics. The \
+                controller's model is its own (the nominal_* parameters), so model uncertainty \
+                is a parameter change. The LQR gains are designed at fmi2ExitInitializationMode \
+                from the nominal model at the design configuration (parameters \
+                <code>design_q0</code> … <code>design_q2</code>), not at the measured state. \
+                Choices the paper leaves open: docs/CONTROLLER.md of the project.</p>",
         },
     ]
 }
@@ -256,4 +256,34 @@ fn write_fmu(fmu: &Fmu, builds: &[Binaries], path: &Path) -> Result<(), String> 
     zip.finish()
         .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The hand-written intros name variables only as `<code>` and only ones the table has;
+    /// the interface itself is generated (`documentation::index_html`).
+    #[test]
+    fn the_intros_name_only_variables_of_the_table() {
+        for fmu in fmus() {
+            let mut rest = fmu.intro_html;
+            while let Some(i) = rest.find("<code>") {
+                let (name, after) = rest[i + 6..].split_once("</code>").unwrap();
+                assert!(
+                    fmu.info.variables.iter().any(|v| v.name == name),
+                    "{}: the intro names `{name}`, which is not a variable",
+                    fmu.package
+                );
+                rest = after;
+            }
+            let html = documentation::index_html(fmu.info, fmu.intro_html);
+            assert!(html.contains("<p>Inputs ("), "{}", fmu.package);
+            assert!(
+                !html.contains("nominal model at the measured state"),
+                "{}",
+                fmu.package
+            );
+        }
+    }
 }
