@@ -83,6 +83,7 @@
 pub mod abi;
 mod access;
 pub mod choice;
+mod error;
 mod export;
 mod instance;
 pub mod logging;

@@ -24,7 +24,7 @@
 //! assert!(Reader::new(&bytes[..5]).u64().is_err());
 //! ```
 
-use crate::model::{ModelError, ModelResult};
+use crate::error::{ModelError, ModelResult};
 
 /// Appends values to a byte vector.
 #[derive(Debug)]

@@ -50,7 +50,7 @@ use model_description::{
 };
 
 use crate::access::VariableIndex;
-use crate::model::{ModelError, ModelResult};
+use crate::error::{ModelError, ModelResult};
 use crate::serial::{Reader, Writer};
 
 /// Where a variable's value lives in the model `M`; `T` is its C value type (`f64`,

@@ -3,7 +3,8 @@
 use fmi_sys::fmi2;
 
 use super::{Fault, Instance, Outcome};
-use crate::model::{ErrorStatus, Model};
+use crate::error::ErrorStatus;
+use crate::model::Model;
 use crate::state_machine::State;
 
 /// Relative tolerance of time comparisons: `|a - b| <= TIME_RTOL * max(1, |b|)`.

@@ -19,7 +19,8 @@ use fmi_sys::fmi2;
 use model_description::hash::fnv1a64;
 
 use super::{Fault, Instance, LayerState, Outcome};
-use crate::model::{Experiment, Interface, Model, ModelResult};
+use crate::error::ModelResult;
+use crate::model::{Experiment, Interface, Model};
 use crate::serial::{Reader, Writer};
 use crate::state_machine::State;
 

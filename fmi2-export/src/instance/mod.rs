@@ -18,8 +18,9 @@ use fmi_sys::fmi2;
 pub(crate) use fmu_state::Snapshot;
 
 use crate::access::VariableIndex;
+use crate::error::{ErrorStatus, ModelError, ModelResult};
 use crate::logging::{Category, Logger, Status};
-use crate::model::{ErrorStatus, Experiment, Interface, Model, ModelError, ModelResult};
+use crate::model::{Experiment, Interface, Model};
 use crate::state_machine::{Function, State, allowed};
 
 /// Marks a live [`Instance`] (best-effort detection of foreign or freed pointers).

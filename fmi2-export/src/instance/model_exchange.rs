@@ -4,7 +4,8 @@
 use fmi_sys::fmi2;
 
 use super::{Fault, Instance, Outcome};
-use crate::model::{Model, ModelResult};
+use crate::error::ModelResult;
+use crate::model::Model;
 use crate::state_machine::State;
 
 impl<M: Model> Instance<M> {

@@ -5,7 +5,8 @@ use fmi_sys::fmi2;
 use model_description::{BaseType, Kind, Variable};
 
 use super::{Fault, Instance, Outcome};
-use crate::model::{Model, ModelResult};
+use crate::error::ModelResult;
+use crate::model::Model;
 
 /// A base type as exchanged through the C API.
 pub(crate) trait ValueType<M: Model> {
