@@ -11,10 +11,10 @@ The fit: maximum a posteriori with a weakly informative normal(0, PRIOR_SCALE = 
 on each standardised coefficient (the default of rstanarm's logistic regression; Gelman et
 al., Ann. Appl. Stat. 2, 2008), fitted and its 95 % Wald intervals computed by statsmodels
 (GenericLikelihoodModel with the penalised log-likelihood, its exact score and Hessian).
-With many failures this is the maximum-likelihood fit to within a few per cent; with few
-(10 failures over 17 quantities, a typical sweep of 80 runs) the plain maximum likelihood
-has no finite answer (the failures are separable in 17 dimensions), the prior keeps the
-coefficients finite and the intervals honest (wide).
+With many failures this is close to the maximum-likelihood fit; with few failures over
+many quantities (a sweep of a few dozen runs) the plain maximum likelihood often has no
+finite answer (the failures are separable in that many dimensions), and the prior keeps
+the coefficients finite and the intervals honest (wide).
 
 Sample size: about 10 failures per quantity fitted (events per variable, Peduzzi et al.,
 J. Clin. Epidemiol. 49, 1996) for coefficients that can be read one by one;

@@ -41,8 +41,8 @@ from spacerobot.scoring import (
     system_convergence_time,
 )
 
-#: s: the default wall-clock limit of one run (a run of the native engine takes about 30 ms,
-#: of FMPy's loop about 0.2 s): past it the run's class is "timeout".
+#: s: the default wall-clock limit of one run, far above what a run takes on either engine
+#: (docs/PERFORMANCE.md): past it the run's class is "timeout".
 CASE_TIMEOUT = 60.0
 
 RECORD = ["e0", "e1", "e2", "q_b", "sigma1", "sigma2", *LINK_MODES, *TORQUES]

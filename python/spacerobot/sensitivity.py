@@ -13,9 +13,8 @@ the indices and their 95 % confidence intervals (bootstrap):
 - **sobol**: a Saltelli design from a Sobol sequence (SALib.sample.sobol) of N base
   samples, N (D + 2) runs for D factors (first-order and total indices, no second-order);
   N is the largest power of 2 that --runs affords. First-order S1 = the share of the
-  variance that the factor explains alone, total ST = with all its interactions. About
-  N = 1,000 base samples give intervals of a few hundredths; below a few hundred the
-  intervals are as wide as the indices.
+  variance that the factor explains alone, total ST = with all its interactions. The
+  bootstrap intervals shrink as 1/sqrt(N): docs/RESULTS.md gives them at N = 1,024.
 - **morris**: r elementary-effect trajectories on a 4-level grid (SALib.sample.morris),
   r (D + 1) runs, r = --runs // (D + 1); r = 10 ... 50 is the usual screening budget. mu*
   = the mean absolute elementary effect (in the score's unit per range of the factor,
