@@ -47,7 +47,7 @@ import numpy as np
 from spacerobot import controller_fmu, plant_fmu, runner
 from spacerobot.sampling import D_INPUTS, D_MAX, LENGTH_SPREAD, SPREAD, sampler
 from spacerobot.scenarios import STEP, STOP
-from spacerobot.sweep_report import write_csv
+from spacerobot.sweep_report import disturbance_text, write_csv
 
 METHODS = ("morris", "sobol")
 #: Levels of the Morris grid (SALib's default).
@@ -222,7 +222,7 @@ def _title(s: Sensitivity) -> str:
     design = f"Sobol, N = {s.base} base samples" if s.method == "sobol" else f"Morris, r = {s.base} trajectories"
     return (
         f"{design}: {s.runs} runs, seed {i['seed']}, nominal lengths ±{i['length_spread'] * 100:g} %, other "
-        f"nominal_* ±{i['spread'] * 100:g} %, d ({i['disturbance']}) ∈ [0, {i['d_max']:g}] N.m, IFSM, "
+        f"nominal_* ±{i['spread'] * 100:g} %, {disturbance_text(i)}, IFSM, "
         f"{i['stop_time']:g} s at {i['step'] * 1e3:g} ms step"
     )
 

@@ -10,7 +10,7 @@ import numpy as np
 from spacerobot import causes
 from spacerobot.runner import SweepResult
 from spacerobot.scoring import LABELS, LATE, STEADY, THRESHOLD, tracking_share
-from spacerobot.sweep_report import as_array, by_class
+from spacerobot.sweep_report import as_array, by_class, disturbance_text
 
 #: A colour per outcome class.
 COLOURS = {"tracks": "C2", "off_track": "C1", "diverged": "C3", "fmu_error": "C4", "timeout": "C7"}
@@ -174,7 +174,7 @@ def plot(result: SweepResult, path):
     fig.suptitle(
         f"Monte Carlo sweep: {len(rows)} cases, seed {info['seed']}, nominal lengths "
         f"±{info['length_spread'] * 100:g} %, other nominal_* ±{info['spread'] * 100:g} %, "
-        f"d ({info['disturbance']}) ∈ [0, {info['d_max']:g}] N.m, IFSM, {info['stop_time']:g} s at "
+        f"{disturbance_text(info)}, IFSM, {info['stop_time']:g} s at "
         f"{info['step'] * 1e3:g} ms step",
         fontsize=11,
     )

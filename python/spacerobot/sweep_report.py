@@ -76,6 +76,13 @@ def read_csv(path):
     return out
 
 
+def disturbance_text(info) -> str:
+    """The disturbance model of a study, for titles: "no disturbance" or "d (shape) ∈ [0, d_max] N.m"."""
+    if info["d_max"] == 0:
+        return "no disturbance"
+    return f"d ({info['disturbance']}) ∈ [0, {info['d_max']:g}] N.m"
+
+
 def outcome_label(row):
     """How a run ended, in detail: its status and the variable named ("discard (delta11)")."""
     return row["status"] + (f" ({row['variable']})" if row["variable"] else "")
