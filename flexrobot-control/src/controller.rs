@@ -13,9 +13,13 @@
 //! 4. fast control τ_nf = −K_f \[q_b, q̇_b, σ − K_m⁻¹τ_ns, σ̇\] (Eq. (43)–(45)), zero for -NV;
 //! 5. motor law τ_m = (I + K_c)(τ_ns + τ_nf) − K_c K_m σ (Eq. (12)–(13)), τ0 = τ_oj\[0\];
 //! 6. optional actuator limits |τ| ≤ τ_max per channel (off by default).
+//!
+//! [`Controller::command_held`] evaluates it for a command the host holds over a step
+//! ([`crate::hold`]).
 
 use crate::decomposition::slow_subsystem;
 use crate::gains::{ControllerError, ControllerGains};
+use crate::hold;
 use crate::lqr_design::{DesignConfiguration, LqrGains, design, diag};
 use crate::sliding_mode::{GainError, positive};
 use crate::trajectory::Desired;
@@ -84,6 +88,9 @@ pub struct Controller {
     ks: SMatrix<f64, 3, 14>,
     /// Fast gain K_f = R_f⁻¹ B_fᵀ P_f (2×6).
     kf: SMatrix<f64, 2, 6>,
+    /// The fastest natural frequency of the nominal model at the design configuration
+    /// \[rad/s\] (`flexrobot::modes`), which sets [`Controller::largest_step`].
+    omega_max: f64,
 }
 
 /// The hybrid-trajectory state z = \[e_h, ė_h\] (Eq. (36)).
@@ -154,6 +161,9 @@ impl Controller {
         }
         let LqrGains { ks, kf } = design(&nominal, &gains, configuration)?;
         let (kc, k1, k2) = (diag(gains.kc), diag(gains.k1), diag(gains.k2));
+        let (x, _) = split(&configuration.state());
+        let omega_max = flexrobot::modes::natural_frequencies(&nominal, &x)
+            .ok_or(ControllerError::Singular)?[N_DOF - 1];
         Ok(Self {
             mode,
             nominal,
@@ -163,7 +173,20 @@ impl Controller {
             k2,
             ks,
             kf,
+            omega_max,
         })
+    }
+
+    /// The largest communication step the design holds \[s\] ([`hold::largest_step`] of
+    /// the nominal model's fastest natural frequency at the design configuration).
+    pub fn largest_step(&self) -> f64 {
+        hold::largest_step(self.omega_max)
+    }
+
+    /// The fastest natural frequency of the nominal model at the design configuration
+    /// \[rad/s\].
+    pub fn fastest_mode(&self) -> f64 {
+        self.omega_max
     }
 
     /// The designed LQR gains K_s, K_f.
@@ -202,8 +225,8 @@ impl Controller {
     /// hybrid trajectory in some coordinate (|q_i − q_h,i| > threshold), z restarted on the
     /// measured state, e_h = e, ė_h = ė ([`Controller::initial_hybrid`]), so that e_r = 0.
     ///
-    /// By construction e_r starts at 0 and the sliding law keeps it small (0.022 rad at
-    /// most in the paper scenario); a larger e_r means that the hybrid trajectory was started
+    /// By construction e_r starts at 0 and the sliding law keeps it small (docs/RESULTS.md,
+    /// "Where the tracking error is"); a larger e_r means that the hybrid trajectory was started
     /// on a state that is not the plant's: a master that fed zeros or stale start values
     /// into the inputs at initialisation or for its first step (docs/CONTROLLER.md). The
     /// -NV laws track q_d and have no hybrid state: z is returned unchanged.
@@ -254,6 +277,27 @@ impl Controller {
         dz.fixed_rows_mut::<3>(0).copy_from(&eh_dot);
         dz.fixed_rows_mut::<3>(3).copy_from(&eh_ddot);
         dz
+    }
+
+    /// The command for a host that holds it over the next `hold` seconds: the law at the
+    /// middle of the hold ([`crate::hold`]: the measured state and the desired trajectory
+    /// predicted h/2 ahead), reported at t (q_d, e and q_h of the sample, as measured).
+    /// `hold` = 0 is [`Controller::command`] exactly.
+    pub fn command_held(
+        &self,
+        y: &State,
+        desired: &Desired,
+        z: &Hybrid,
+        hold: f64,
+    ) -> Option<Command> {
+        let lead = hold::lead(hold);
+        let ahead = hold::desired_ahead(desired, lead);
+        let mut cmd = self.command(&hold::predicted(y, lead), &ahead, z)?;
+        let q = Vector3::new(y[Q0], y[Q0 + 1], y[Q0 + 2]);
+        cmd.qh -= ahead.q - desired.q;
+        cmd.q_desired = desired.q;
+        cmd.e = q - desired.q;
+        Some(cmd)
     }
 
     /// The command for the measured state y, the desired trajectory sample and the hybrid

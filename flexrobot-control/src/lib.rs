@@ -11,6 +11,7 @@
 pub mod controller;
 pub mod decomposition;
 pub mod gains;
+pub mod hold;
 pub mod lqr_design;
 pub mod sliding_mode;
 pub mod trajectory;

@@ -13,6 +13,7 @@
 pub mod dynamics;
 pub mod generated;
 pub mod kinematics;
+pub mod modes;
 pub mod params;
 pub mod state;
 pub mod trig;

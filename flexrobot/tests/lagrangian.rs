@@ -325,36 +325,10 @@ fn sparse_solve_matches_a_dense_cholesky() {
 #[test]
 fn linearised_frequencies_match_the_prototype() {
     // Undamped, motors free, about the paper's initial configuration (docs/PAPER.md).
-    let p = Params::default();
-    let robot = Robot::new(p).unwrap();
+    let robot = Robot::new(Params::default()).unwrap();
     let y0 = flexrobot::state::initial_state();
     let (x0, _) = flexrobot::state::split(&y0);
-    let mut m = SMatrix::<f64, 10, 10>::zeros();
-    m.fixed_view_mut::<8, 8>(0, 0)
-        .copy_from(&robot.mass_matrix(&x0));
-    let mut k = SMatrix::<f64, 10, 10>::zeros();
-    k[(0, 0)] = p.k_b;
-    for (i, kd) in robot.modal_stiffness().iter().enumerate() {
-        k[(4 + i, 4 + i)] = *kd;
-    }
-    for j in 0..2 {
-        m[(8 + j, 8 + j)] = p.jm[j];
-        let (q, qm) = (2 + j, 8 + j);
-        k[(q, q)] += p.km[j];
-        k[(qm, qm)] += p.km[j];
-        k[(q, qm)] -= p.km[j];
-        k[(qm, q)] -= p.km[j];
-    }
-    let l = m.cholesky().unwrap().l();
-    let li = l.try_inverse().unwrap();
-    let a = li * k * li.transpose();
-    let mut w: Vec<f64> = a
-        .symmetric_part()
-        .symmetric_eigenvalues()
-        .iter()
-        .map(|e| e.max(0.0).sqrt())
-        .collect();
-    w.sort_by(f64::total_cmp);
+    let w = flexrobot::modes::natural_frequencies(&robot, &x0).unwrap();
     println!("linearised frequencies [rad/s]: {w:.3?}");
     assert!(
         w[..3].iter().all(|&x| x < 1e-5),

@@ -4,8 +4,11 @@
 //!
 //! A thin adapter over `flexrobot_control::controller` (the `mode` Enumeration of its
 //! laws is [`ModeItem`]). Outputs at t are computed from the
-//! inputs set at t (direct feedthrough); `fmi2DoStep` integrates the hybrid-trajectory
-//! generator (Eq. (36)) across the step with the inputs held.
+//! inputs set at t (direct feedthrough), for the command the host holds over the next step
+//! (`flexrobot_control::hold`: the law at the middle of the hold; the hold is `sample_time`,
+//! or by default the step of the last `fmi2DoStep`); `fmi2DoStep` refuses a step larger
+//! than the design holds and integrates the hybrid-trajectory generator (Eq. (36)) across
+//! the step with the inputs held.
 #![forbid(unsafe_code)]
 
 pub mod variables;
@@ -88,6 +91,10 @@ pub struct IfsmController {
     mode: ModeItem,
     trajectory: Trajectory,
     eh_from_state: bool,
+    /// The hold the law allows for \[s\] (parameter `sample_time`); 0: the last step.
+    sample_time: f64,
+    /// The size of the last `fmi2DoStep` \[s\] (0 before the first).
+    last_step: f64,
     /// Current time (start of the next step).
     time: f64,
     /// Hybrid generator state [e_h, ė_h].
@@ -110,6 +117,8 @@ impl Default for IfsmController {
             mode: ModeItem::Ifsm,
             trajectory: Trajectory::Paper,
             eh_from_state: true,
+            sample_time: 0.0,
+            last_step: 0.0,
             time: 0.0,
             z: Hybrid::zeros(),
             controller: None,
@@ -191,6 +200,37 @@ impl IfsmController {
         (desired, self.z_at(&desired))
     }
 
+    /// The hold the command is computed for: `sample_time`, or the last step.
+    fn hold(&self) -> f64 {
+        if self.sample_time > 0.0 {
+            self.sample_time
+        } else {
+            self.last_step
+        }
+    }
+
+    /// The largest communication step the design holds (parameter `max_step`).
+    fn max_step(&mut self) -> ModelResult<f64> {
+        Ok(self.design()?.largest_step())
+    }
+
+    /// A step of `h` (or a `sample_time` of `h`), or the error that names why the design
+    /// cannot hold it.
+    fn check_step(c: &Controller, what: &str, h: f64) -> ModelResult {
+        if h <= c.largest_step() {
+            return Ok(());
+        }
+        Err(ModelError::error(format!(
+            "{what} = {h} s is larger than max_step = {:.6} s, the largest step this design \
+             holds: the law allows for the hold of the command by predicting the state half \
+             a step ahead, which needs the fastest natural frequency of the nominal model \
+             ({:.2} rad/s at the design configuration) sampled with omega h <= 3 pi / 4 \
+             (docs/CONTROLLER.md, \"The host's step\")",
+            c.largest_step(),
+            c.fastest_mode(),
+        )))
+    }
+
     /// The fixed-time bound of Eq. (35) for the gains as set.
     fn t_fixed(&self) -> ModelResult<f64> {
         let g = self.gains.fixed_time;
@@ -213,9 +253,11 @@ impl IfsmController {
             }
         };
         let (desired, z) = self.reference();
-        let cmd = c.command(&self.y, &desired, &z).ok_or_else(|| {
-            ModelError::error("the nominal model is singular at the measured state")
-        })?;
+        let cmd = c
+            .command_held(&self.y, &desired, &z, self.hold())
+            .ok_or_else(|| {
+                ModelError::error("the nominal model is singular at the measured state")
+            })?;
         if let Some(i) = cmd.torques().iter().position(|v| !v.is_finite()) {
             return Err(ModelError::error(format!(
                 "the command {} is not finite at t = {} s",
@@ -320,6 +362,15 @@ impl Model for IfsmController {
     fn exit_initialization(&mut self) -> ModelResult {
         self.cached = None;
         let c = self.design()?;
+        if !(self.sample_time.is_finite() && self.sample_time >= 0.0) {
+            return Err(ModelError::error(format!(
+                "invalid sample_time = {}: it must be finite and >= 0 (0: the host's step)",
+                self.sample_time
+            )));
+        }
+        if self.sample_time > 0.0 {
+            Self::check_step(&c, "sample_time", self.sample_time)?;
+        }
         self.z = Controller::initial_hybrid(&self.y, &self.desired(self.time), self.eh_from_state);
         self.controller = Some(c);
         Ok(())
@@ -335,6 +386,7 @@ impl Model for IfsmController {
             .controller
             .as_ref()
             .ok_or_else(|| ModelError::error("the controller is not initialised"))?;
+        Self::check_step(c, "the communication step h", h)?;
         if c.mode().suppresses_vibration() {
             let y = self.y;
             // q_d at the last stage's time (RK4 asks for t, t + h/2 twice, t + h); d0 is
@@ -355,17 +407,20 @@ impl Model for IfsmController {
             self.z = z1;
         }
         self.time = t + h;
+        self.last_step = h;
         Ok(())
     }
 
     fn save_internal(&self, w: &mut Writer) {
         w.f64(self.time);
+        w.f64(self.last_step);
         w.f64s(self.z.as_slice());
         w.bool(self.controller.is_some());
     }
 
     fn load_internal(&mut self, r: &mut Reader) -> ModelResult {
         self.time = r.f64()?;
+        self.last_step = r.f64()?;
         r.f64s(self.z.as_mut_slice())?;
         let designed = r.bool()?;
         if designed {

@@ -20,6 +20,11 @@ const MEASURED_RATE: &str = "measured plant state rate (wire to the plant output
 const REFERENCE: &str = "desired trajectory (used when trajectory = Inputs)";
 const HYBRID: &str = "hybrid-trajectory generator state e_h = q_h - q_d and its rate, Eq. (36)";
 const T_FIXED: &str = "fixed-time convergence bound of Eq. (35) for the fixed-time gains";
+const SAMPLE_TIME: &str = "the hold of the command the law allows for (it is evaluated half a \
+    hold ahead): 0 = the host's step, that of the last fmi2DoStep (none before the first)";
+const MAX_STEP: &str = "the largest communication step (and sample_time) the design holds: \
+    3 pi / 4 over the fastest natural frequency of the nominal model at the design \
+    configuration; fmi2DoStep refuses a larger step";
 const EXPONENT: &str = "positive odd integer of the fixed-time exponents a1 = m1/n1, a2 = \
 p1/q1, a3 = m2/n2, a4 = p2/q2";
 const EH_FROM_STATE: &str = "start the hybrid trajectory on the measured state (e_h(0) = \
@@ -344,6 +349,14 @@ fn declare() -> Table<IfsmController> {
     t.real(
         Decl::calculated_parameter("T_fixed", "s", T_FIXED),
         Access::Computed(|c, _| c.t_fixed()),
+    );
+    t.real(
+        Decl::parameter("sample_time", "s", SAMPLE_TIME),
+        stored!(|c, _| c.sample_time),
+    );
+    t.real(
+        Decl::calculated_parameter("max_step", "s", MAX_STEP),
+        Access::Computed(|c, _| c.max_step()),
     );
     t.enumeration(
         Decl::parameter("mode", "", "control law"),

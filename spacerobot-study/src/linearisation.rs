@@ -5,8 +5,9 @@
 //! **The analysis model** ([`Analysis`], [`step_map`]) is built from the model-level pieces,
 //! not from the FMUs, and it is not a simulation of them: the plant's dynamics
 //! (`flexrobot::Robot`) and the designed controller (`flexrobot_control::controller`), one
-//! communication step h with the command held: the law evaluated on the measured state and
-//! the hybrid state (no re-anchoring), the hybrid generator (Eq. (36)) advanced by one
+//! communication step h with the command held: the law evaluated for that hold, as the FMU
+//! does (`flexrobot_control::hold`: the measured state predicted h/2 ahead), and the hybrid
+//! state (no re-anchoring), the hybrid generator (Eq. (36)) advanced by one
 //! RK4 step of h with the measured state held (the -NV laws keep it), and the plant by
 //! fixed-step RK4 with 0.1 ms substeps (a smooth map of the state, where the FMU's
 //! Dormand–Prince with step-size control is not). A state outside the model's domain
@@ -230,7 +231,7 @@ pub fn step_map(m: &AnalysisModel, q: [f64; 3], w: &DVector<f64>) -> DVector<f64
     };
     let (y, z) = split(w);
     let (ctl, robot, h) = (&m.controller, &m.robot, m.step);
-    let next = ctl.command(&y, &desired, &z).and_then(|c| {
+    let next = ctl.command_held(&y, &desired, &z, h).and_then(|c| {
         let z1 = if ctl.mode().suppresses_vibration() {
             rk4(
                 h,
