@@ -8,7 +8,8 @@ script a user runs. What is checked:
   after 5.6 s, max |q_b| <= 0.015 m); its scores are those of the same runs done directly
   (spacerobot.sweep.run_case on the paper scenario and on the drawn nominal models);
 - the chosen candidate meets the bounds and is at least as robust as the defaults;
-- a study is a function of its seed: run twice, the same candidates and scores.
+- a study is a function of its seed: run twice, the same candidates and scores;
+- `--step`: every run at the host's step (candidate 0 scored as the same runs at 5 ms).
 """
 
 import csv
@@ -25,7 +26,7 @@ from spacerobot.scoring import THRESHOLD
 CANDIDATES, DRAWS = 20, 5
 
 
-def run_tune(out, plant_fmu, controller_fmu, candidates=CANDIDATES, draws=DRAWS):
+def run_tune(out, plant_fmu, controller_fmu, candidates=CANDIDATES, draws=DRAWS, extra=()):
     cmd = [
         str(Path(sys.executable).with_name("spacerobot-tune")),
         "--candidates",
@@ -41,6 +42,7 @@ def run_tune(out, plant_fmu, controller_fmu, candidates=CANDIDATES, draws=DRAWS)
         plant_fmu,
         "--controller",
         controller_fmu,
+        *extra,
     ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-4000:]
@@ -96,3 +98,10 @@ def test_a_study_is_a_function_of_its_seed(tmp_path, plant_fmu, controller_fmu):
     b, _ = run_tune(tmp_path / "b", plant_fmu, controller_fmu, candidates=4, draws=2)
     strip = [{k: v for k, v in r.items() if k != "wall"} for r in a]
     assert strip == [{k: v for k, v in r.items() if k != "wall"} for r in b]
+
+
+def test_the_gains_are_tuned_at_the_hosts_step(tmp_path, plant_fmu, controller_fmu):
+    rows, stdout = run_tune(tmp_path, plant_fmu, controller_fmu, candidates=2, draws=2, extra=("--step", "0.005"))
+    assert "closed loops of 10 s at a 5 ms step" in stdout
+    paper = sweep.run_case(plant_fmu, controller_fmu, tune.paper_case(controller_fmu), step=0.005, reuse=False)
+    assert float(rows[0]["tracking"]) == paper["late_e"] and float(rows[0]["max_q_b"]) == paper["max_q_b"]

@@ -10,9 +10,11 @@ import numpy as np
 
 from spacerobot.scenarios import (
     BOUNDARY_LAYERS,
+    COMM_STEPS,
     MODES,
     STEP,
     STOP,
+    step_run,
     uncertainty_cases,
 )
 from spacerobot.scoring import (
@@ -483,10 +485,10 @@ def md_comm_step(M):
         "|---|---|---|---|---|---|",
     ]
     for law in ("IFSM", "ISM"):
-        for h in ("", " h=2ms", " h=5ms", " h=10ms"):
-            m = M[law + h]
+        for h in sorted((STEP, *COMM_STEPS)):
+            m = M[step_run(law, h)]
             out.append(
-                f"| {law}{h or ' h=1ms'} | {outcome(m)} | {fmt_late_errors(m)} | {m['max_tau']:.4g} "
+                f"| {law} h={h * 1e3:g}ms | {outcome(m)} | {fmt_late_errors(m)} | {m['max_tau']:.4g} "
                 f"| {m['max_sigma1']:.3g} | {m['max_q_b']:.4g} |"
             )
     return out

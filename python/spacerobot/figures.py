@@ -8,7 +8,10 @@ import matplotlib
 import numpy as np
 
 from spacerobot.scenarios import (
+    COMM_STEPS,
+    STEP,
     STOP,
+    step_run,
     uncertainty_cases,
 )
 from spacerobot.scoring import (
@@ -103,15 +106,15 @@ def fig13(R, path):
 def fig_step(R, path):
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), sharey=True)
     for ax, law in zip(axes, ("IFSM", "ISM")):
-        for i, h in enumerate(("", " h=2ms", " h=5ms", " h=10ms")):
-            r = R[law + h]
+        for i, h in enumerate(sorted((STEP, *COMM_STEPS))):
+            r = R[step_run(law, h)]
             n = error_norm(r)
             ax.plot(
                 r.time,
                 np.log10(np.maximum(n, 1e-12)),
                 color=f"C{i}",
                 lw=1,
-                label=f"h = {h.strip()[2:] or '1ms'}"
+                label=f"h = {h * 1e3:g} ms"
                 + ("" if r.outcome.ok else f" ({r.outcome.status} at {r.outcome.time:.2f} s)"),
             )
         ax.set_xlim(0, STOP)
@@ -121,7 +124,10 @@ def fig_step(R, path):
         ax.grid(True, alpha=0.3)
         ax.legend(loc="upper right", fontsize=8)
     axes[0].set_ylabel("log10 ‖q − q_d‖ [log rad]")
-    fig.suptitle("Communication step: the controller's torque held over h (zero-order hold)", fontsize=11)
+    fig.suptitle(
+        "Communication step: the controller's torque held over h (zero-order hold; the law allows for the hold)",
+        fontsize=11,
+    )
     fig.tight_layout()
     save(fig, path)
 

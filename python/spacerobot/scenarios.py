@@ -29,6 +29,15 @@ PAPER_LAW = {
     "reanchor": 0.0,
 }
 D_AMPLITUDE = 5.0  # N.m
+#: s: the other communication steps each law is run at (a host at 2 kHz ... 100 Hz; 1 ms is the paper's).
+COMM_STEPS = (0.5e-3, 2e-3, 4e-3, 5e-3, 8e-3, 10e-3)
+
+
+def step_run(law: str, h: float) -> str:
+    """The name of the run of `law` at communication step h (the paper's 1 ms run is `law` itself)."""
+    return law if h == STEP else f"{law} h={h * 1e3:g}ms"
+
+
 BOUNDARY_LAYERS = (0.0, 0.05)  # rad/s: ISM's boundary layer besides the default 0.02 (0: the paper's pure sgn)
 
 
@@ -50,8 +59,8 @@ def scenarios():
     for name in ("IFSM", "ISM"):
         s[f"{name} d=5sin(t)"] = dict(controller=laws[name], disturbance=sine_disturbance((D_AMPLITUDE,) * 3))
     for name in ("IFSM", "ISM"):
-        for h in (2e-3, 5e-3, 10e-3):
-            s[f"{name} h={h * 1e3:g}ms"] = dict(controller=laws[name], step=h)
+        for h in COMM_STEPS:
+            s[step_run(name, h)] = dict(controller=laws[name], step=h)
     for label, nominal in uncertainty_cases().items():
         s[f"IFSM {label}"] = dict(controller={"mode": 1, **nominal})
     for phi in BOUNDARY_LAYERS:  # the FMU's default is 0.02 rad/s

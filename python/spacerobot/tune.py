@@ -175,7 +175,10 @@ def tune(
     n_workers: int | None = None,
     batch: int | None = None,
     progress: bool = True,
+    step: float = runner.STEP,
 ) -> TuneResult:
+    """`candidates` candidates scored on the paper's scenario and `n_draws` nominal models,
+    every run at the communication step `step` (the host's rate the gains are tuned for)."""
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
@@ -203,7 +206,7 @@ def tune(
                 controller,
                 cases,
                 runner.STOP,
-                runner.STEP,
+                step,
                 settings=params,
                 pure=False,
             )
@@ -226,6 +229,7 @@ def tune(
         "scheduler": scheduler or f"LocalCluster({workers} workers)",
         "length_spread": sampling.LENGTH_SPREAD,
         "spread": sampling.SPREAD,
+        "step": step,
     }
     return TuneResult(rows, info)
 
@@ -329,7 +333,7 @@ def plot(rows, path, info):
     fig.suptitle(
         f"Tuning: {len(rows)} candidates (optuna TPE, multi-objective, seed {info['seed']}), robustness on "
         f"{info['draws']} nominal models (lengths ±{info['length_spread'] * 100:g} %, other nominal_* "
-        f"±{info['spread'] * 100:g} %), no disturbance, IFSM, 10 s at {runner.STEP * 1e3:g} ms step",
+        f"±{info['spread'] * 100:g} %), no disturbance, IFSM, 10 s at {info['step'] * 1e3:g} ms step",
         fontsize=10,
     )
     fig.tight_layout()
@@ -347,7 +351,8 @@ def summary_markdown(result: TuneResult, command: str) -> str:
         "",
         f"`{command}` ({time.strftime('%Y-%m-%d %H:%M')}): {len(rows)} candidates, each scored on the paper's "
         f"scenario and on {info['draws']} nominal models (lengths ±{info['length_spread'] * 100:g} %, the other "
-        f"nominal_* ±{info['spread'] * 100:g} %, seed {info['seed']}); {info['runs']} closed loops of 10 s in "
+        f"nominal_* ±{info['spread'] * 100:g} %, seed {info['seed']}); {info['runs']} closed loops of 10 s at a "
+        f"{info['step'] * 1e3:g} ms step in "
         f"{info['wall']:.1f} s on {info['scheduler']}.",
         "",
         f"{len(feasible)} candidates meet the paper's bounds (tracking < {THRESHOLD} rad after {LATE:g} s, "
@@ -403,12 +408,20 @@ def main(argv=None):
     )
     p.add_argument("--n-workers", type=int, help="LocalCluster worker processes (default: the number of cores)")
     p.add_argument("--batch", type=int, help="candidates asked at a time (default: 2 per worker)")
+    p.add_argument(
+        "--step",
+        type=float,
+        default=runner.STEP,
+        help=f"communication step of every run [s] (default {runner.STEP:g}): tune the gains for a host's rate",
+    )
     p.add_argument("--plant", help=f"the plant FMU ({spacerobot.FMU_HELP})")
     p.add_argument("--controller", help=f"the controller FMU ({spacerobot.FMU_HELP})")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
     if args.candidates < 1 or args.draws < 1 or args.seed < 0:
         p.error("--candidates and --draws must be >= 1, --seed >= 0")
+    if not (args.step > 0 and abs(round(runner.STOP / args.step) * args.step - runner.STOP) <= 1e-9 * runner.STOP):
+        p.error(f"--step must be > 0 and divide the stop time {runner.STOP:g} s")
     args.plant = spacerobot.fmu_argument(p, args.plant, spacerobot.plant_fmu)
     args.controller = spacerobot.fmu_argument(p, args.controller, spacerobot.controller_fmu)
     command = "spacerobot-tune " + " ".join(argv if argv is not None else sys.argv[1:])
@@ -422,6 +435,7 @@ def main(argv=None):
         args.n_workers,
         args.batch,
         progress=not args.no_progress,
+        step=args.step,
     )
     print(write_outputs(result, args.out, command.strip()))
     print(f"wrote {Path(args.out) / 'candidates.csv'}, pareto.png, summary.md")
