@@ -422,6 +422,28 @@ def sweep(
         d_max=d_max,
         disturbance=disturbance,
     )
+    study = dict(seed=seed, first=first, spread=spread, length_spread=length_spread, d_max=d_max)
+    return run_study(
+        cases,
+        plant,
+        controller,
+        stop_time,
+        step,
+        scheduler,
+        n_workers,
+        progress,
+        run_timeout,
+        case_timeout,
+        dict(study, disturbance=disturbance),
+    )
+
+
+def run_study(
+    cases, plant, controller, stop_time, step, scheduler, n_workers, progress, run_timeout, case_timeout, study: dict
+) -> SweepResult:
+    """`cases` on a `connect`ed cluster (run_cases); the result's info gets `study` (how the
+    cases were drawn: seed, first, spreads, d_max, disturbance), the scheduler and the wall
+    time with the cluster's start. The sweep's and the sensitivity analysis's runs."""
     t0 = time.perf_counter()
     with connect(scheduler, n_workers) as client:
         result = run_cases(
@@ -436,12 +458,7 @@ def sweep(
             case_timeout=case_timeout,
         )
     result.info.update(
-        seed=seed,
-        first=first,
-        spread=spread,
-        length_spread=length_spread,
-        d_max=d_max,
-        disturbance=disturbance,
+        study,
         scheduler=scheduler or f"LocalCluster({n_workers or os.cpu_count()} workers)",
         total_wall=time.perf_counter() - t0,
     )

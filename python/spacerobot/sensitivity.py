@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import csv
 import math
-import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -177,27 +176,19 @@ def run(
     prob = problem(controller, spread, length_spread, d_max)
     base = design_size(method, runs, prob["num_vars"])
     x = sample(method, prob, base, seed)
-    t0 = time.perf_counter()
-    with runner.connect(scheduler, n_workers) as client:
-        result = runner.run_cases(
-            client,
-            cases(x, prob, seed, disturbance),
-            plant,
-            controller,
-            stop_time,
-            step,
-            progress,
-            case_timeout=case_timeout,
-        )
-    result.info.update(
-        seed=seed,
-        first=0,
-        spread=spread,
-        length_spread=length_spread,
-        d_max=d_max,
-        disturbance=disturbance,
-        scheduler=scheduler or f"LocalCluster({n_workers or os.cpu_count()} workers)",
-        total_wall=time.perf_counter() - t0,
+    study = dict(seed=seed, first=0, spread=spread, length_spread=length_spread, d_max=d_max, disturbance=disturbance)
+    result = runner.run_study(
+        cases(x, prob, seed, disturbance),
+        plant,
+        controller,
+        stop_time,
+        step,
+        scheduler,
+        n_workers,
+        progress,
+        None,
+        case_timeout,
+        study,
     )
     values, censored = scores(result.rows)
     out = Sensitivity(method, prob["names"], len(x), base, censored=censored, info=result.info)

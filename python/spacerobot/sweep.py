@@ -185,53 +185,36 @@ def main(argv=None):
     args.plant = fmu_argument(p, args.plant, plant_fmu)
     args.controller = fmu_argument(p, args.controller, controller_fmu)
     command = ("spacerobot-sweep " + " ".join(argv if argv is not None else sys.argv[1:])).strip()
-    if args.sensitivity:
-        return _sensitivity(p, args, command)
-    result = sweep(
-        args.runs,
-        args.seed,
-        args.first,
-        args.plant,
-        args.controller,
-        args.stop,
-        args.step,
-        args.spread,
-        args.d_max,
-        args.disturbance,
-        args.length_spread,
-        args.scheduler,
-        args.n_workers,
+    # What both a sweep and a sensitivity design take from the command line.
+    study = dict(
+        plant=args.plant,
+        controller=args.controller,
+        stop_time=args.stop,
+        step=args.step,
+        spread=args.spread,
+        d_max=args.d_max,
+        disturbance=args.disturbance,
+        length_spread=args.length_spread,
+        scheduler=args.scheduler,
+        n_workers=args.n_workers,
         progress=not args.no_progress,
         case_timeout=args.timeout,
     )
+    if args.sensitivity:
+        return _sensitivity(p, args, command, study)
+    result = sweep(args.runs, args.seed, args.first, **study)
     text = write_outputs(result, args.out, command)
     print(text)
     print(f"wrote {Path(args.out) / 'sweep.csv'}, sweep.png, summary.md")
     return 0
 
 
-def _sensitivity(p, args, command):
+def _sensitivity(p, args, command, study):
     """`--sensitivity`: SALib's design run as the sweep's cases, and its indices."""
     if args.first:
         p.error("--first does not apply to a sensitivity design")
     try:
-        s, result = sensitivity.run(
-            args.sensitivity,
-            args.runs,
-            args.seed,
-            args.plant,
-            args.controller,
-            args.stop,
-            args.step,
-            args.spread,
-            args.d_max,
-            args.disturbance,
-            args.length_spread,
-            args.scheduler,
-            args.n_workers,
-            progress=not args.no_progress,
-            case_timeout=args.timeout,
-        )
+        s, result = sensitivity.run(args.sensitivity, args.runs, args.seed, **study)
     except ValueError as e:
         p.error(str(e))
     print(sensitivity.write_outputs(s, result, args.out, command))
