@@ -421,6 +421,12 @@ impl Model for IfsmController {
     fn load_internal(&mut self, r: &mut Reader) -> ModelResult {
         self.time = r.f64()?;
         self.last_step = r.f64()?;
+        if !(self.last_step.is_finite() && self.last_step >= 0.0) {
+            return Err(ModelError::error(format!(
+                "the saved last step {} s is not a step (finite and >= 0)",
+                self.last_step
+            )));
+        }
         r.f64s(self.z.as_mut_slice())?;
         let designed = r.bool()?;
         if designed {
@@ -518,6 +524,22 @@ mod tests {
         // A key already kept is not added twice.
         designs::put(key(last), failed(0));
         assert_eq!(designs::get(&key(last)), Some(failed(last)));
+    }
+
+    #[test]
+    fn a_saved_state_with_a_step_that_is_no_step_is_rejected() {
+        let m = IfsmController::default();
+        for bad in [f64::NAN, -1e-3, f64::INFINITY] {
+            let mut bytes = Vec::new();
+            let mut w = Writer::new(&mut bytes);
+            w.f64(m.time);
+            w.f64(bad);
+            w.f64s(m.z.as_slice());
+            w.bool(false);
+            let mut loaded = IfsmController::default();
+            let e = loaded.load_internal(&mut Reader::new(&bytes)).unwrap_err();
+            assert!(e.message.contains("is not a step"), "{bad}: {}", e.message);
+        }
     }
 
     #[test]
