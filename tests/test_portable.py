@@ -47,7 +47,9 @@ PLATFORMS = {
     )
 }
 # The output that stays within the integrator's tolerance over the issue's horizon (2 s).
-POSITIONS = ("q_b", "q0", "q1", "q2", "qm1", "qm2")
+COORDINATES = ("q_b", "q0", "q1", "q2")
+ROTORS = ("qm1", "qm2")
+POSITIONS = COORDINATES + ROTORS
 
 
 def run(cmd, **kwargs):
@@ -249,8 +251,11 @@ def test_win64_closed_loop_differs_from_linux64_in_the_last_digits_for_10_s(runs
     """Over 10 s the sliding-mode loop amplifies last-bit differences of the math library
     (sin, pow, ...) where it switches: Windows' msvcrt, glibc 2.31 and glibc 2.36 all differ,
     and how much one output grows is chaotic (win64's difference is 3-100x glibc 2.31's,
-    depending on the output). The bound is what a user could notice: the positions within
-    1e-5 of their range (1e-7 rad on the joints: the paper's tracking level is 0.0199 rad),
+    depending on the output). The bound is what a user could notice: the coordinates q_b,
+    q0, q1, q2 within 1e-5 of their range (1e-7 rad on the joints: the paper's tracking level
+    is 0.0199 rad), the motor rotors within 1e-4 (they carry the fixed-time law's
+    chattering, which the law's half-step prediction from the measured rates feeds: the
+    same difference appears between two plant tolerances, fmu-controller/tests/accuracy.rs),
     every output within 1e-2 of its range. Measured: docs/CONFORMANCE.md, section 9."""
     d_win = relative_difference(runs["win64"], runs["linux64"])
     d_glibc = relative_difference(runs["debian11"], runs["linux64"])
@@ -258,7 +263,8 @@ def test_win64_closed_loop_differs_from_linux64_in_the_last_digits_for_10_s(runs
     positions = ", ".join(f"{n} {d_win[n]:.1e} ({d_glibc[n]:.1e})" for n in POSITIONS)
     print(f"0-10 s, positions, win64 (glibc 2.31): {positions}")
     print(f"0-10 s: win64 worst {worst} {d_win[worst]:.2e}; glibc 2.31 {d_glibc[worst]:.2e}")
-    assert max(d_win[n] for n in POSITIONS) <= 1e-5, {n: d_win[n] for n in POSITIONS}
+    assert max(d_win[n] for n in COORDINATES) <= 1e-5, {n: d_win[n] for n in POSITIONS}
+    assert max(d_win[n] for n in ROTORS) <= 1e-4, {n: d_win[n] for n in POSITIONS}
     assert d_win[worst] <= 1e-2, (worst, d_win[worst])
 
 
