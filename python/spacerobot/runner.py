@@ -201,20 +201,26 @@ def run_case(
             sessions = getattr(_LOCAL, "sessions", {})
             for key in [k for k in sessions if k[:2] == (plant, controller)]:
                 _forget(sessions, key)
-        row.update({c: float("nan") for c in METRIC_COLUMNS})
-        row.update(
-            outcome=outcome_class("exception", []),
-            status="exception",
-            t_end=float("nan"),
-            fmu="",
-            variable="",
-            message=f"{type(e).__name__}: {e}"[:300],
-        )
+        row.update(_exception_columns(e))
         instance_run = 0
     row["wall"] = time.perf_counter() - t0
     row["worker"] = f"{os.uname().nodename}:{os.getpid()}"
     row["instance_run"] = instance_run
     return row
+
+
+def _exception_columns(e: BaseException) -> dict:
+    """The outcome and metric columns of a case that raised `e` instead of running (a bug, a
+    broken FMU or a lost worker): class FMU error, status "exception", no metrics."""
+    return {
+        **{c: float("nan") for c in METRIC_COLUMNS},
+        "outcome": outcome_class("exception", []),
+        "status": "exception",
+        "t_end": float("nan"),
+        "fmu": "",
+        "variable": "",
+        "message": f"{type(e).__name__}: {e}"[:300],
+    }
 
 
 def run_chunk(
@@ -285,13 +291,7 @@ def _lost(case, e):
     """The row of a case whose task did not come back."""
     return dict(
         case,
-        **{c: float("nan") for c in METRIC_COLUMNS},
-        outcome=outcome_class("exception", []),
-        status="exception",
-        t_end=float("nan"),
-        fmu="",
-        variable="",
-        message=f"{type(e).__name__}: {e}"[:300],
+        **_exception_columns(e),
         wall=float("nan"),
         worker="",
         instance_run=0,
@@ -422,7 +422,9 @@ def sweep(
         d_max=d_max,
         disturbance=disturbance,
     )
-    study = dict(seed=seed, first=first, spread=spread, length_spread=length_spread, d_max=d_max)
+    study = dict(
+        seed=seed, first=first, spread=spread, length_spread=length_spread, d_max=d_max, disturbance=disturbance
+    )
     return run_study(
         cases,
         plant,
@@ -434,7 +436,7 @@ def sweep(
         progress,
         run_timeout,
         case_timeout,
-        dict(study, disturbance=disturbance),
+        study,
     )
 
 
