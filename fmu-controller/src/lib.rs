@@ -320,8 +320,7 @@ mod designs {
         DESIGNS.lock().unwrap_or_else(PoisonError::into_inner)
     }
 
-    fn find<'a>(designs: &'a Designs, key: &str) -> Option<&'a ModelResult<Controller>> {
-        let hash = fnv1a64(key.as_bytes());
+    fn find<'a>(designs: &'a Designs, hash: u64, key: &str) -> Option<&'a ModelResult<Controller>> {
         designs
             .iter()
             .find(|(h, k, _)| *h == hash && k == key)
@@ -329,18 +328,19 @@ mod designs {
     }
 
     pub(super) fn get(key: &str) -> Option<ModelResult<Controller>> {
-        find(&lock(), key).cloned()
+        find(&lock(), fnv1a64(key.as_bytes()), key).cloned()
     }
 
     pub(super) fn put(key: String, r: ModelResult<Controller>) {
         let mut designs = lock();
-        if find(&designs, &key).is_some() {
+        let hash = fnv1a64(key.as_bytes());
+        if find(&designs, hash, &key).is_some() {
             return;
         }
         if designs.len() == CAPACITY {
             designs.pop_front();
         }
-        designs.push_back((fnv1a64(key.as_bytes()), key, r));
+        designs.push_back((hash, key, r));
     }
 }
 
