@@ -11,6 +11,7 @@ use std::path::Path;
 fn main() {
     println!("cargo::rerun-if-changed=build.rs");
     println!("cargo::rerun-if-changed=fmi2-exports.map");
+    println!("cargo::rerun-if-env-changed=CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER");
     let script = Path::new(&env::var("CARGO_MANIFEST_DIR").unwrap()).join("fmi2-exports.map");
     let arg = link_arg(&script);
     if !arg.is_empty() {
@@ -50,7 +51,13 @@ fn link_arg(script: &Path) -> String {
             || f.contains("linker-features=-lld")
             || f.contains("link-self-contained=-linker")
     });
-    if target == "x86_64-unknown-linux-gnu" && !other_linker {
+    // cargo-zigbuild names its zig wrapper as the target's linker (the aarch64-linux build).
+    let linker_var = format!(
+        "CARGO_TARGET_{}_LINKER",
+        target.replace('-', "_").to_uppercase()
+    );
+    let zig = env::var(linker_var).is_ok_and(|l| l.contains("zig"));
+    if (target == "x86_64-unknown-linux-gnu" || zig) && !other_linker {
         format!("-Wl,--version-script={}", script.display())
     } else {
         println!(

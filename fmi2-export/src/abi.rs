@@ -21,18 +21,20 @@ use std::ptr;
 
 use fmi_sys::fmi2::*;
 
-use crate::instance::lifecycle::{InstantiateArgs, instantiate as new_instance};
+use crate::instance::lifecycle::{InstantiateArgs, Resources, instantiate as new_instance};
 use crate::instance::values::{Boolean, Integer, Real, ValueType};
 use crate::instance::{Fault, Instance, Outcome, Snapshot, fmu_state};
-use crate::model::{Experiment, Model};
-use crate::state_machine::Function as F;
+use crate::logging::Logger;
+use crate::model::{Experiment, Interface, Model};
+use crate::state_machine::{Call, Function as F, Version};
 
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
 
-/// Run `body` on the instance behind `c` as function `f`.
-unsafe fn call<M: Model>(
+/// Run `body` on the instance behind `c` as function `f` (of either version: their
+/// status codes are the same numbers of the same C type).
+pub(crate) unsafe fn call<M: Model>(
     c: fmi2Component,
-    f: F,
+    f: impl Into<Call>,
     body: impl FnOnce(&mut Instance<M>) -> Outcome,
 ) -> fmi2Status {
     // SAFETY: the caller's contract (see the module documentation).
@@ -40,11 +42,12 @@ unsafe fn call<M: Model>(
         return ERROR;
     };
     // `run` catches panics of the body; this catches any in the layer itself.
-    catch_unwind(AssertUnwindSafe(|| instance.run(f, body))).unwrap_or(fmi2Status_fmi2Fatal)
+    catch_unwind(AssertUnwindSafe(|| instance.run(f, body).to_fmi2()))
+        .unwrap_or(fmi2Status_fmi2Fatal)
 }
 
 /// `n` elements at `p`; NULL is only allowed for `n = 0`.
-unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Outcome<&'a [T]> {
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Outcome<&'a [T]> {
     match (n, p.is_null()) {
         (0, _) => Ok(&[]),
         (_, true) => Err(Fault::error(format!("{what} is NULL (n = {n})"))),
@@ -54,7 +57,7 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Outcome<&'a [T]> {
 }
 
 /// `n` writable elements at `p`; NULL is only allowed for `n = 0`.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Outcome<&'a mut [T]> {
+pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Outcome<&'a mut [T]> {
     match (n, p.is_null()) {
         (0, _) => Ok(&mut []),
         (_, true) => Err(Fault::error(format!("{what} is NULL (n = {n})"))),
@@ -64,13 +67,13 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Outcome<&'a mut [
 }
 
 /// The output argument at `p`, which must not be NULL.
-unsafe fn out<'a, T>(p: *mut T, what: &str) -> Outcome<&'a mut T> {
+pub(crate) unsafe fn out<'a, T>(p: *mut T, what: &str) -> Outcome<&'a mut T> {
     // SAFETY: a non-NULL `p` is a valid output argument.
     unsafe { p.as_mut() }.ok_or_else(|| Fault::error(format!("{what} is NULL")))
 }
 
 /// A C string argument, or `None` for NULL.
-unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a CStr> {
+pub(crate) unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a CStr> {
     // SAFETY: a non-NULL `p` is a NUL-terminated string.
     (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) })
 }
@@ -99,17 +102,35 @@ pub unsafe fn instantiate<M: Model>(
     let Some(functions) = (unsafe { functions.as_ref() }) else {
         return ptr::null_mut();
     };
-    let args = unsafe {
-        InstantiateArgs {
-            instance_name: c_str(instance_name),
-            fmu_type,
-            guid: c_str(fmu_guid),
-            resource_location: c_str(fmu_resource_location),
-            visible: visible != 0,
-            logging_on: logging_on != 0,
-        }
+    // FMI 2.0: the logger is required; without one nothing could ever be reported.
+    if functions.logger.is_none() {
+        return ptr::null_mut();
+    }
+    let (name, guid, location) = unsafe {
+        (
+            c_str(instance_name),
+            c_str(fmu_guid),
+            c_str(fmu_resource_location),
+        )
     };
-    match catch_unwind(AssertUnwindSafe(|| new_instance::<M>(functions, args))) {
+    let args = InstantiateArgs {
+        instance_name: name,
+        interface: match fmu_type {
+            fmi_sys::fmi2::fmi2Type_fmi2CoSimulation => Ok(Interface::CoSimulation),
+            fmi_sys::fmi2::fmi2Type_fmi2ModelExchange => Ok(Interface::ModelExchange),
+            other => Err(format!("unknown fmuType {other}")),
+        },
+        guid,
+        resources: location.map_or(Resources::None, Resources::Uri),
+        visible: visible != 0,
+        version: Version::Fmi2,
+    };
+    let create = || {
+        let name = name.map(CStr::to_string_lossy);
+        let logger = Logger::new(functions, name.as_deref().unwrap_or(""), logging_on != 0);
+        new_instance::<M>(logger, args)
+    };
+    match catch_unwind(AssertUnwindSafe(create)) {
         Ok(Some(instance)) => instance.into_component(),
         Ok(None) | Err(_) => ptr::null_mut(),
     }
@@ -131,7 +152,26 @@ pub unsafe fn set_debug_logging<M: Model>(
     categories: *const fmi2String,
 ) -> fmi2Status {
     unsafe {
-        call::<M>(c, F::SetDebugLogging, |i| {
+        set_debug_logging_as::<M>(
+            c,
+            F::SetDebugLogging,
+            logging_on != 0,
+            n_categories,
+            categories,
+        )
+    }
+}
+
+/// `fmi*SetDebugLogging` of either version.
+pub(crate) unsafe fn set_debug_logging_as<M: Model>(
+    c: fmi2Component,
+    f: impl Into<Call>,
+    logging_on: bool,
+    n_categories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    unsafe {
+        call::<M>(c, f, |i| {
             let mut names = Vec::with_capacity(n_categories);
             for (k, &p) in slice(categories, n_categories, "categories[]")?
                 .iter()
@@ -144,7 +184,7 @@ pub unsafe fn set_debug_logging<M: Model>(
                         .map_err(|_| Fault::error(format!("categories[{k}] is not UTF-8")))?,
                 );
             }
-            i.set_debug_logging(logging_on != 0, &names)
+            i.set_debug_logging(logging_on, &names)
         })
     }
 }
@@ -192,10 +232,10 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe { call::<M>(c, F::Reset, Instance::reset) }
 }
 
-/// `fmi2Get*` of base type `T`.
-unsafe fn get<M: Model, T: ValueType<M>>(
+/// `fmi*Get*` of type `T`.
+pub(crate) unsafe fn get<M: Model, T: ValueType<M>>(
     c: fmi2Component,
-    f: F,
+    f: impl Into<Call>,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut T::C,
@@ -207,10 +247,10 @@ unsafe fn get<M: Model, T: ValueType<M>>(
     }
 }
 
-/// `fmi2Set*` of base type `T`.
-unsafe fn set<M: Model, T: ValueType<M>>(
+/// `fmi*Set*` of type `T`.
+pub(crate) unsafe fn set<M: Model, T: ValueType<M>>(
     c: fmi2Component,
-    f: F,
+    f: impl Into<Call>,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const T::C,
@@ -314,11 +354,16 @@ pub unsafe fn set_string<M: Model>(
 
 /// `fmi2GetFMUstate`: a new snapshot, or the one in `*state` overwritten.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        call::<M>(c, F::GetFMUstate, |i| {
-            store(out(state, "FMUstate")?, i.snapshot())
-        })
-    }
+    unsafe { get_fmu_state_as::<M>(c, F::GetFMUstate, state) }
+}
+
+/// `fmi*GetFMUstate` of either version.
+pub(crate) unsafe fn get_fmu_state_as<M: Model>(
+    c: fmi2Component,
+    f: impl Into<Call>,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    unsafe { call::<M>(c, f, |i| store(out(state, "FMUstate")?, i.snapshot())) }
 }
 
 /// Put `snapshot` into `*state`: a new handle if it is NULL, else overwriting the
@@ -342,13 +387,31 @@ unsafe fn snapshot_at<'a, M: Model>(state: fmi2FMUstate) -> Outcome<&'a mut Snap
 
 /// `fmi2SetFMUstate`.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    unsafe { call::<M>(c, F::SetFMUstate, |i| i.restore(snapshot_at::<M>(state)?)) }
+    unsafe { set_fmu_state_as::<M>(c, F::SetFMUstate, state) }
+}
+
+/// `fmi*SetFMUstate` of either version.
+pub(crate) unsafe fn set_fmu_state_as<M: Model>(
+    c: fmi2Component,
+    f: impl Into<Call>,
+    state: fmi2FMUstate,
+) -> fmi2Status {
+    unsafe { call::<M>(c, f, |i| i.restore(snapshot_at::<M>(state)?)) }
 }
 
 /// `fmi2FreeFMUstate`: frees `*state` (NULL is a no-op) and sets it to NULL.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    unsafe { free_fmu_state_as::<M>(c, F::FreeFMUstate, state) }
+}
+
+/// `fmi*FreeFMUstate` of either version.
+pub(crate) unsafe fn free_fmu_state_as<M: Model>(
+    c: fmi2Component,
+    f: impl Into<Call>,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
-        call::<M>(c, F::FreeFMUstate, |_| {
+        call::<M>(c, f, |_| {
             let state = out(state, "FMUstate")?;
             if !state.is_null() && !Snapshot::<M>::free(*state) {
                 return Err(Fault::error("*FMUstate is not an FMU state of this model"));
@@ -365,8 +428,18 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     state: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
+    unsafe { serialized_fmu_state_size_as::<M>(c, F::SerializedFMUstateSize, state, size) }
+}
+
+/// `fmi*SerializedFMUstateSize` of either version.
+pub(crate) unsafe fn serialized_fmu_state_size_as<M: Model>(
+    c: fmi2Component,
+    f: impl Into<Call>,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     unsafe {
-        call::<M>(c, F::SerializedFMUstateSize, |_| {
+        call::<M>(c, f, |_| {
             *out(size, "size")? = fmu_state::serialize(snapshot_at::<M>(state)?).len();
             Ok(())
         })
@@ -380,8 +453,19 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     bytes: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
+    unsafe { serialize_fmu_state_as::<M>(c, F::SerializeFMUstate, state, bytes, size) }
+}
+
+/// `fmi*SerializeFMUstate` of either version.
+pub(crate) unsafe fn serialize_fmu_state_as<M: Model>(
+    c: fmi2Component,
+    f: impl Into<Call>,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     unsafe {
-        call::<M>(c, F::SerializeFMUstate, |_| {
+        call::<M>(c, f, |_| {
             let data = fmu_state::serialize(snapshot_at::<M>(state)?);
             if size != data.len() {
                 return Err(Fault::error(format!(
@@ -403,8 +487,19 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
+    unsafe { deserialize_fmu_state_as::<M>(c, F::DeSerializeFMUstate, bytes, size, state) }
+}
+
+/// `fmi*DeSerializeFMUstate` of either version.
+pub(crate) unsafe fn deserialize_fmu_state_as<M: Model>(
+    c: fmi2Component,
+    f: impl Into<Call>,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
-        call::<M>(c, F::DeSerializeFMUstate, |i| {
+        call::<M>(c, f, |i| {
             let state = out(state, "FMUstate")?;
             store(
                 state,

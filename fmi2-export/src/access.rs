@@ -6,8 +6,9 @@ use std::collections::HashMap;
 
 use model_description::{BaseType, Causality, Initial, ModelInfo, Variability, Variable};
 
+use crate::fmi3::state_machine::Function as Fn3;
 use crate::model::Interface;
-use crate::state_machine::State;
+use crate::state_machine::{Call, State};
 
 /// The table's variables by `(base type, value reference)`. Every value of every
 /// `fmi2Get*`/`fmi2Set*` call is looked up here, so value references below
@@ -20,6 +21,9 @@ pub(crate) struct VariableIndex {
     dense: [Vec<Option<Entry>>; 4],
     /// The variables with larger value references.
     sparse: HashMap<(BaseType, u32), Entry>,
+    /// The variables by FMI 3.0 value reference ([`ModelInfo::fmi3_vr`], dense by
+    /// construction).
+    fmi3: Vec<Option<Entry>>,
 }
 
 /// Value references up to this bound are looked up by indexing (a table of at most this
@@ -48,13 +52,22 @@ impl Entry {
 
 impl VariableIndex {
     pub(crate) fn new(info: &ModelInfo) -> Self {
-        Self::of(info.variables)
+        let mut index = Self::of(info.variables);
+        for v in info.variables {
+            let vr = info.fmi3_vr(v) as usize;
+            if index.fmi3.len() <= vr {
+                index.fmi3.resize(vr + 1, None);
+            }
+            index.fmi3[vr] = Some(Entry::new(v));
+        }
+        index
     }
 
     fn of(variables: &'static [Variable]) -> Self {
         let mut index = Self {
             dense: Default::default(),
             sparse: HashMap::new(),
+            fmi3: Vec::new(),
         };
         for v in variables {
             let (base, entry) = (v.kind.base_type(), Entry::new(v));
@@ -112,6 +125,31 @@ impl VariableIndex {
         }
     }
 
+    /// The variable with FMI 3.0 value reference `vr`, or a message naming the reference
+    /// (`time` is not a table variable: see [`crate::fmi3::values`]).
+    #[inline]
+    pub(crate) fn get3(&self, vr: u32) -> Result<&'static Variable, String> {
+        match self.fmi3.get(vr as usize) {
+            Some(Some(e)) => Ok(e.var),
+            _ => Err(format!("unknown value reference {vr}")),
+        }
+    }
+
+    /// [`Self::get3`] for `fmi3Set*` in `state` of `interface`.
+    #[inline]
+    pub(crate) fn get_settable3(
+        &self,
+        vr: u32,
+        interface: Interface,
+        state: State,
+    ) -> Result<&'static Variable, String> {
+        match self.fmi3.get(vr as usize) {
+            Some(Some(e)) if e.settable[interface as usize] & 1 << state as u32 != 0 => Ok(e.var),
+            Some(Some(e)) => Err(not_settable3(e.var, interface, state)),
+            _ => Err(format!("unknown value reference {vr}")),
+        }
+    }
+
     /// The message for a value reference `vr` that no variable of base type `base` has.
     #[cold]
     #[inline(never)]
@@ -144,6 +182,15 @@ fn not_settable(var: &Variable, interface: Interface, state: State) -> String {
     check_settable(var, interface, state)
         .err()
         .unwrap_or_default()
+}
+
+/// [`not_settable`] with the state named as FMI 3.0 names it.
+#[cold]
+#[inline(never)]
+fn not_settable3(var: &Variable, interface: Interface, state: State) -> String {
+    let fmi3 = Call::Fmi3(Fn3::SetFloat64).state_name(state);
+    not_settable(var, interface, state)
+        .replace(&format!("in state {state:?}"), &format!("in state {fmi3}"))
 }
 
 /// Whether `fmi2Set*` may change `var` in `state`; the error says why not.
@@ -182,7 +229,7 @@ pub(crate) fn check_settable(
         _ => (
             input || tunable_parameter,
             if interface == Interface::CoSimulation {
-                "only inputs and tunable parameters can be set after fmi2ExitInitializationMode"
+                "only inputs and tunable parameters can be set after initialisation"
             } else {
                 "only inputs and tunable parameters can be set in Event Mode"
             },

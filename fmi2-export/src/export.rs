@@ -1,10 +1,12 @@
 //! [`export_fmu!`](crate::export_fmu): the `extern "C"` entry points of an FMU.
 
-/// Emit every function of the FMI 2.0 Common, Co-Simulation and Model Exchange
-/// interfaces for a type implementing [`Model`](crate::Model), as `#[no_mangle]`
+/// Emit every function of the FMI 2.0 and FMI 3.0 Common, Co-Simulation and Model
+/// Exchange interfaces for a type implementing [`Model`](crate::Model), as `#[no_mangle]`
 /// `extern "C"` functions with the exact C signatures (checked at compile time against
-/// the `fmi-sys` bindgen function-pointer types `fmi2…TYPE`). Each forwards to the
-/// generic function of the same name in [`abi`](crate::abi).
+/// the `fmi-sys` bindgen function-pointer types `fmi2…TYPE` and `fmi3…TYPE`). Each
+/// forwards to the generic function of the same name in [`abi`](crate::abi) or
+/// [`fmi3::abi`](crate::fmi3::abi). One shared object thus serves both versions; an
+/// instance accepts the functions of the version that created it.
 ///
 /// Invoke it once, in the root of a `crate-type = ["cdylib", "rlib"]` crate:
 ///
@@ -14,7 +16,8 @@
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
-        $crate::__export_functions! { $model;
+        $crate::__export_fmi3!($model);
+        $crate::__export_functions! { $model, fmi2, abi;
             fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE = get_types_platform() -> *const ::std::ffi::c_char;
             fmi2GetVersion: fmi2GetVersionTYPE = get_version() -> *const ::std::ffi::c_char;
             fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE = set_debug_logging(
@@ -102,27 +105,29 @@ macro_rules! export_fmu {
 }
 
 /// The expansion of [`export_fmu!`](crate::export_fmu): for each row, the exported
-/// function and a compile-time check that its type is the bindgen `fmi2…TYPE`.
+/// function and a compile-time check that its type is the bindgen `fmi2…TYPE` (or
+/// `fmi3…TYPE`); `$types` is the `fmi_sys` module of the version, `$abi` the module of
+/// the generic bodies.
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __export_functions {
-    ($model:ty; $(
+    ($model:ty, $types:ident, $abi:ident; $(
         $name:ident : $check:ident = $generic:ident ( $($arg:ident : $ty:ty),* $(,)? ) -> $ret:ty ;
     )*) => {
         // Inside an anonymous const so the `use` does not leak into the model crate;
         // `#[no_mangle]` functions are exported wherever they are defined.
         const _: () = {
             #[allow(unused_imports)]
-            use $crate::fmi_sys::fmi2::*;
+            use $crate::fmi_sys::$types::*;
             $(
-                #[doc = concat!("`", stringify!($name), "` of FMI 2.0, for [`", stringify!($model), "`].")]
+                #[doc = concat!("`", stringify!($name), "`, for [`", stringify!($model), "`].")]
                 #[unsafe(no_mangle)]
                 #[allow(non_snake_case)]
                 pub unsafe extern "C" fn $name($($arg: $ty),*) -> $ret {
-                    // SAFETY: the importer upholds the FMI 2.0 contract of this function,
-                    // which is the contract of the generic function.
+                    // SAFETY: the importer upholds the standard's contract of this
+                    // function, which is the contract of the generic function.
                     #[allow(unused_unsafe)]
-                    unsafe { $crate::abi::$generic::<$model>($($arg),*) }
+                    unsafe { $crate::$abi::$generic::<$model>($($arg),*) }
                 }
                 const _: $check = Some($name);
             )*

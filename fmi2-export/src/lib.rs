@@ -83,6 +83,9 @@
 pub mod abi;
 mod access;
 pub mod choice;
+pub mod fmi3;
+#[doc(hidden)]
+pub use fmi3::abi as abi3;
 mod error;
 mod export;
 mod instance;

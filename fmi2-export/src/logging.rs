@@ -1,15 +1,16 @@
-//! Logging through the importer's `fmi2CallbackLogger`.
+//! Logging through the importer's `fmi2CallbackLogger` or `fmi3LogMessageCallback`.
 //!
 //! Messages go to the logger with the importer's `componentEnvironment` and the
-//! instance name, under one of the categories of [`model_description::LOG_CATEGORIES`]
+//! instance name (FMI 2.0) or its `instanceEnvironment` (FMI 3.0), under one of the categories of [`model_description::LOG_CATEGORIES`]
 //! (the list the XML declares). Warnings, discards, errors and fatals are always passed
 //! on under their status category; `logEvents` messages only when `fmi2SetDebugLogging`
-//! (or `loggingOn` of `fmi2Instantiate`) enabled them. The logger is printf-like, so the
-//! message is passed as the format string with every `%` doubled.
+//! (or `loggingOn` of `fmi2Instantiate`) enabled them. The FMI 2.0 logger is printf-like,
+//! so the message is passed as the format string with every `%` doubled; FMI 3.0's takes
+//! the message as it is.
 
 use std::ffi::{CString, c_char};
 
-use fmi_sys::fmi2;
+use fmi_sys::{fmi2, fmi3};
 use model_description::LOG_CATEGORIES;
 
 /// A log category (the order of [`LOG_CATEGORIES`]).
@@ -84,6 +85,17 @@ impl Status {
         }
     }
 
+    /// The C value of FMI 3.0 (the same numbers as FMI 2.0's, without `fmi2Pending`).
+    pub fn to_fmi3(self) -> fmi3::fmi3Status {
+        match self {
+            Self::Ok => fmi3::fmi3Status_fmi3OK,
+            Self::Warning => fmi3::fmi3Status_fmi3Warning,
+            Self::Discard => fmi3::fmi3Status_fmi3Discard,
+            Self::Error => fmi3::fmi3Status_fmi3Error,
+            Self::Fatal => fmi3::fmi3Status_fmi3Fatal,
+        }
+    }
+
     /// The category a message with this status is logged under.
     pub fn category(self) -> Category {
         match self {
@@ -154,11 +166,17 @@ fn c_string(s: &str) -> CString {
     CString::new(s.replace('\0', "\\0")).unwrap_or_default() // no NUL left
 }
 
+/// The importer's logging callback and the environment pointer it is called with.
+#[derive(Debug)]
+enum Sink {
+    Fmi2(fmi2::fmi2CallbackLogger, fmi2::fmi2ComponentEnvironment),
+    Fmi3(fmi3::fmi3LogMessageCallback, fmi3::fmi3InstanceEnvironment),
+}
+
 /// The importer's logger, bound to one instance.
 #[derive(Debug)]
 pub(crate) struct Logger {
-    callback: fmi2::fmi2CallbackLogger,
-    environment: fmi2::fmi2ComponentEnvironment,
+    sink: Sink,
     instance_name: CString,
     /// The debug-logging settings.
     pub settings: LogSettings,
@@ -171,8 +189,21 @@ impl Logger {
         logging_on: bool,
     ) -> Self {
         Self {
-            callback: functions.logger,
-            environment: functions.componentEnvironment,
+            sink: Sink::Fmi2(functions.logger, functions.componentEnvironment),
+            instance_name: c_string(instance_name),
+            settings: LogSettings::all(logging_on),
+        }
+    }
+
+    /// The logger of an FMI 3.0 instance.
+    pub(crate) fn new3(
+        callback: fmi3::fmi3LogMessageCallback,
+        environment: fmi3::fmi3InstanceEnvironment,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Self {
+        Self {
+            sink: Sink::Fmi3(callback, environment),
             instance_name: c_string(instance_name),
             settings: LogSettings::all(logging_on),
         }
@@ -186,25 +217,40 @@ impl Logger {
 
     /// Pass `message` to the logger if the settings let it through.
     pub(crate) fn log(&self, status: Status, category: Category, message: &str) {
-        let Some(callback) = self.callback else {
-            return;
-        };
         if !self.settings.passes(status, category) {
             return;
         }
         let category = c_string(category.name());
-        let message = escape(message);
-        // SAFETY: the importer's logger, called as the standard specifies, with valid
-        // NUL-terminated strings that outlive the call and no variadic arguments (the
-        // message contains no conversion: every `%` is doubled).
-        unsafe {
-            callback(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status.to_fmi2(),
-                category.as_ptr(),
-                message.as_ptr().cast::<c_char>(),
-            );
+        match self.sink {
+            Sink::Fmi2(Some(callback), environment) => {
+                let message = escape(message);
+                // SAFETY: the importer's logger, called as the standard specifies, with
+                // valid NUL-terminated strings that outlive the call and no variadic
+                // arguments (the message contains no conversion: every `%` is doubled).
+                unsafe {
+                    callback(
+                        environment,
+                        self.instance_name.as_ptr(),
+                        status.to_fmi2(),
+                        category.as_ptr(),
+                        message.as_ptr().cast::<c_char>(),
+                    );
+                }
+            }
+            Sink::Fmi3(Some(callback), environment) => {
+                let message = c_string(message);
+                // SAFETY: the importer's logger, called as the standard specifies, with
+                // valid NUL-terminated strings that outlive the call.
+                unsafe {
+                    callback(
+                        environment,
+                        status.to_fmi3(),
+                        category.as_ptr(),
+                        message.as_ptr(),
+                    );
+                }
+            }
+            Sink::Fmi2(None, _) | Sink::Fmi3(None, _) => {}
         }
     }
 }

@@ -51,7 +51,7 @@ impl State {
         State::Fatal,
     ];
 
-    const fn bit(self) -> u16 {
+    pub(crate) const fn bit(self) -> u16 {
         1 << self as u8
     }
 
@@ -120,6 +120,70 @@ impl Function {
     }
 }
 
+/// The FMI version of an instance's interface: its functions are those of that version
+/// only (an instance of `fmi3InstantiateCoSimulation` refuses `fmi2DoStep`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Version {
+    /// FMI 2.0.
+    Fmi2,
+    /// FMI 3.0.
+    Fmi3,
+}
+
+/// A function of either version that takes an instance: what the layer checks a call
+/// against and names in its messages.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Call {
+    /// An FMI 2.0 function.
+    Fmi2(Function),
+    /// An FMI 3.0 function.
+    Fmi3(crate::fmi3::state_machine::Function),
+}
+
+impl Call {
+    /// The C name, e.g. `fmi2DoStep` or `fmi3DoStep`.
+    pub fn name(self) -> String {
+        match self {
+            Self::Fmi2(f) => f.name(),
+            Self::Fmi3(f) => f.name(),
+        }
+    }
+
+    /// The version the function belongs to.
+    pub fn version(self) -> Version {
+        match self {
+            Self::Fmi2(_) => Version::Fmi2,
+            Self::Fmi3(_) => Version::Fmi3,
+        }
+    }
+
+    /// Whether the standard of the function's version allows it on an instance of
+    /// `interface` in `state`.
+    #[inline]
+    pub fn allowed(self, interface: Interface, state: State) -> bool {
+        match self {
+            Self::Fmi2(f) => allowed(interface, state, f),
+            Self::Fmi3(f) => crate::fmi3::state_machine::allowed(interface, state, f),
+        }
+    }
+
+    /// The name of `state` in the function's version (FMI 3.0 calls Step Complete
+    /// "Step Mode").
+    pub fn state_name(self, state: State) -> String {
+        match (self.version(), state) {
+            (Version::Fmi3, State::StepComplete) => "StepMode".into(),
+            (Version::Fmi3, State::StepFailed) => "StepDiscarded".into(),
+            (_, state) => format!("{state:?}"),
+        }
+    }
+}
+
+impl From<Function> for Call {
+    fn from(f: Function) -> Self {
+        Self::Fmi2(f)
+    }
+}
+
 use State::{
     ContinuousTimeMode as Cont, Error as Err, EventMode as Event, InitializationMode as Init,
     Instantiated as Inst, StepCanceled as Canceled, StepComplete as Complete, StepFailed as Failed,
@@ -127,7 +191,7 @@ use State::{
 };
 
 /// The states of each machine (`Fatal` belongs to both but allows nothing).
-const CS_STATES: u16 = mask(&[
+pub(crate) const CS_STATES: u16 = mask(&[
     Inst,
     Init,
     Complete,
@@ -138,9 +202,10 @@ const CS_STATES: u16 = mask(&[
     Err,
     State::Fatal,
 ]);
-const ME_STATES: u16 = mask(&[Inst, Init, Event, Cont, Term, Err, State::Fatal]);
+pub(crate) const ME_STATES: u16 = mask(&[Inst, Init, Event, Cont, Term, Err, State::Fatal]);
 
-const fn mask(states: &[State]) -> u16 {
+/// The bit set of `states`.
+pub(crate) const fn mask(states: &[State]) -> u16 {
     let mut m = 0;
     let mut i = 0;
     while i < states.len() {

@@ -263,7 +263,7 @@ fn exact_x(t: f64) -> f64 {
 // ---------------------------------------------------------------- tests
 
 #[test]
-fn exports_exactly_the_fmi2_functions() {
+fn exports_exactly_the_fmi2_and_fmi3_functions() {
     fmu();
     let out = std::process::Command::new("nm")
         .args(["-D", "--defined-only"])
@@ -278,6 +278,7 @@ fn exports_exactly_the_fmi2_functions() {
         .collect();
     names.sort();
     let mut expected = common::FUNCTIONS.to_vec();
+    expected.extend(common::FUNCTIONS3);
     expected.sort();
     assert_eq!(names, expected);
 }

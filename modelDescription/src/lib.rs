@@ -45,15 +45,18 @@
 pub mod hash;
 pub mod rules;
 pub mod schema;
+pub mod schema3;
 pub mod table;
 pub mod units;
 mod validate;
 mod xml;
+mod xml3;
 
 pub use rules::BaseType;
 pub use table::*;
 pub use validate::{DescriptionError, is_structured_name, validate};
 pub use xml::{GENERATION_TOOL, model_description, model_description_xml};
+pub use xml3::{model_description3, model_description3_xml};
 
 /// A log category the FMUs declare in `<LogCategories>` and accept in
 /// `fmi2SetDebugLogging`.

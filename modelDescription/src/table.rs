@@ -386,3 +386,34 @@ impl ModelInfo {
             .filter(|v| matches!(v.kind, Kind::Real { .. }))
     }
 }
+
+/// The value reference of the independent variable `time` in FMI 3.0 (FMI 2.0 has none).
+pub const FMI3_TIME_VR: u32 = 0;
+
+impl ModelInfo {
+    /// The FMI 3.0 value reference of `v`, a variable of this table. FMI 3.0 wants value
+    /// references unique over all variables (FMI 2.0: per base type), so they are the
+    /// FMI 2.0 ones shifted past `time` ([`FMI3_TIME_VR`]) and the base types before:
+    /// Reals (Float64) from 1, then Integers and Enumerations, then Booleans.
+    pub fn fmi3_vr(&self, v: &Variable) -> u32 {
+        let count = |base: crate::BaseType| {
+            self.variables
+                .iter()
+                .filter(|w| w.kind.base_type() == base)
+                .count() as u32
+        };
+        use crate::BaseType as B;
+        let offset = match v.kind.base_type() {
+            B::Real => 1,
+            B::Integer => 1 + count(B::Real),
+            B::Boolean | B::String => 1 + count(B::Real) + count(B::Integer),
+        };
+        offset + v.vr
+    }
+
+    /// The variable with FMI 3.0 value reference `vr` ([`ModelInfo::fmi3_vr`]); `None`
+    /// for `time` and unknown references.
+    pub fn fmi3_variable(&self, vr: u32) -> Option<&'static Variable> {
+        self.variables.iter().find(|v| self.fmi3_vr(v) == vr)
+    }
+}

@@ -17,7 +17,11 @@ pub const GENERATION_TOOL: &str = concat!(
 /// The complete `modelDescription.xml` of `info` (UTF-8, with XML declaration), after
 /// [`validate`] accepted it.
 pub fn model_description_xml(info: &ModelInfo) -> Result<String, DescriptionError> {
-    let md = model_description(info)?;
+    serialize(&model_description(info)?, info)
+}
+
+/// `md` as a `modelDescription.xml` document (either FMI version).
+pub(crate) fn serialize(md: &impl Serialize, info: &ModelInfo) -> Result<String, DescriptionError> {
     let mut xml = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let mut ser = quick_xml::se::Serializer::new(&mut xml);
     ser.indent(' ', 2);
@@ -48,15 +52,7 @@ pub fn model_description(info: &ModelInfo) -> Result<s::FmiModelDescription, Des
         CoSimulation: Some(interface(info, true)),
         UnitDefinitions: unit_definitions(info),
         TypeDefinitions: type_definitions(info),
-        LogCategories: Some(s::LogCategories {
-            Category: LOG_CATEGORIES
-                .iter()
-                .map(|c| s::Category {
-                    name: c.name.into(),
-                    description: c.description.into(),
-                })
-                .collect(),
-        }),
+        LogCategories: Some(log_categories()),
         DefaultExperiment: Some(s::DefaultExperiment {
             startTime: info.default_experiment.start_time,
             stopTime: info.default_experiment.stop_time,
@@ -104,7 +100,32 @@ fn interface(info: &ModelInfo, co_simulation: bool) -> s::FmuInterface {
     }
 }
 
-fn unit_definitions(info: &ModelInfo) -> Option<s::UnitDefinitions> {
+/// `<LogCategories>`: [`LOG_CATEGORIES`].
+pub(crate) fn log_categories() -> s::LogCategories {
+    s::LogCategories {
+        Category: LOG_CATEGORIES
+            .iter()
+            .map(|c| s::Category {
+                name: c.name.into(),
+                description: c.description.into(),
+            })
+            .collect(),
+    }
+}
+
+/// The `<Item>`s of an enumeration type.
+pub(crate) fn type_items(e: &crate::EnumerationType) -> Vec<s::Item> {
+    e.items
+        .iter()
+        .map(|&(name, value, description)| s::Item {
+            name: name.into(),
+            value,
+            description: description.into(),
+        })
+        .collect()
+}
+
+pub(crate) fn unit_definitions(info: &ModelInfo) -> Option<s::UnitDefinitions> {
     let used: BTreeSet<&str> = info.variables.iter().filter_map(|v| v.unit()).collect();
     let nonzero = |e: i32| (e != 0).then_some(e);
     let unit = |name: &str| {
@@ -129,15 +150,7 @@ fn type_definitions(info: &ModelInfo) -> Option<s::TypeDefinitions> {
     let simple_type = |e: &crate::EnumerationType| s::SimpleType {
         name: e.name.into(),
         Enumeration: s::Enumeration {
-            Item: e
-                .items
-                .iter()
-                .map(|&(name, value, description)| s::Item {
-                    name: name.into(),
-                    value,
-                    description: description.into(),
-                })
-                .collect(),
+            Item: type_items(e),
         },
     };
     (!info.enumerations.is_empty()).then(|| s::TypeDefinitions {

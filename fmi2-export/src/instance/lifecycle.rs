@@ -2,47 +2,56 @@
 
 use std::ffi::CStr;
 
-use fmi_sys::fmi2;
-
 use super::{Fault, Instance, LayerState, Outcome};
 use crate::logging::{Category, Logger, Status};
 use crate::model::{Experiment, Interface, Model};
-use crate::state_machine::State;
+use crate::state_machine::{State, Version};
 use crate::uri::resource_path;
 
-/// The arguments of `fmi2Instantiate` other than the callbacks, as safe values.
-#[derive(Clone, Copy, Debug)]
+/// The arguments of `fmi2Instantiate` / `fmi3Instantiate*` other than the callbacks, as
+/// safe values.
+#[derive(Clone, Debug)]
 pub(crate) struct InstantiateArgs<'a> {
     pub instance_name: Option<&'a CStr>,
-    pub fmu_type: fmi2::fmi2Type,
+    /// The interface asked for, or why the request names none.
+    pub interface: Result<Interface, String>,
+    /// `fmuGUID` / `instantiationToken`.
     pub guid: Option<&'a CStr>,
-    pub resource_location: Option<&'a CStr>,
+    pub resources: Resources<'a>,
     pub visible: bool,
-    pub logging_on: bool,
+    pub version: Version,
 }
 
-/// `fmi2Instantiate`: check the request against the model and create the instance;
-/// `None` (after logging why, where possible) if it cannot be created.
+/// Where the FMU's `resources/` folder is, as the importer said it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Resources<'a> {
+    /// Not given (NULL).
+    None,
+    /// FMI 2.0's `fmuResourceLocation`, a URI.
+    Uri(&'a CStr),
+    /// FMI 3.0's `resourcePath`, a file-system path.
+    Path(&'a CStr),
+}
+
+/// `fmi2Instantiate` / `fmi3Instantiate*`: check the request against the model and
+/// create the instance; `None` (after logging why, where possible) if it cannot be
+/// created. `logger` is the importer's, already bound to the instance name.
 pub(crate) fn instantiate<M: Model>(
-    functions: &fmi2::fmi2CallbackFunctions,
+    logger: Logger,
     args: InstantiateArgs,
 ) -> Option<Box<Instance<M>>> {
-    // FMI 2.0: the logger is required; without one nothing could ever be reported.
-    functions.logger?;
-    let name = args.instance_name.map(CStr::to_string_lossy);
-    let logger = Logger::new(functions, name.as_deref().unwrap_or(""), args.logging_on);
+    let function = match args.version {
+        Version::Fmi2 => "fmi2Instantiate",
+        Version::Fmi3 => "fmi3Instantiate",
+    };
     let log = |status: Status, message: &str| {
-        logger.log(
-            status,
-            status.category(),
-            &format!("fmi2Instantiate: {message}"),
-        )
+        logger.log(status, status.category(), &format!("{function}: {message}"))
     };
     let error = |message: &str| {
         log(Status::Error, message);
         None
     };
-    match name.as_deref() {
+    match args.instance_name.map(CStr::to_string_lossy).as_deref() {
         None => return error("instanceName is NULL"),
         Some("") => return error("instanceName is empty"),
         Some(_) => {}
@@ -56,23 +65,28 @@ pub(crate) fn instantiate<M: Model>(
     let given = args.guid.map(CStr::to_string_lossy);
     if given.as_deref() != Some(expected.as_str()) {
         let given = given.as_deref().unwrap_or("NULL");
+        let (what, noun) = match args.version {
+            Version::Fmi2 => ("fmuGUID", "GUID"),
+            Version::Fmi3 => ("instantiationToken", "instantiation token"),
+        };
         return error(&format!(
-            "fmuGUID {given} does not match the GUID {expected} of this {} binary \
+            "{what} {given} does not match the {noun} {expected} of this {} binary \
                 (modelDescription.xml from another build?)",
             info.model_identifier
         ));
     }
-    let interface = match args.fmu_type {
-        fmi2::fmi2Type_fmi2CoSimulation => Interface::CoSimulation,
-        fmi2::fmi2Type_fmi2ModelExchange if info.model_exchange => Interface::ModelExchange,
-        fmi2::fmi2Type_fmi2ModelExchange => {
+    let interface = match args.interface {
+        Ok(Interface::ModelExchange) if !info.model_exchange => {
             return error("this FMU does not support Model Exchange");
         }
-        other => return error(&format!("unknown fmuType {other}")),
+        Ok(interface) => interface,
+        Err(e) => return error(&e),
     };
-    let resources = match args.resource_location.map(CStr::to_string_lossy) {
-        None => None,
-        Some(uri) => {
+    let resources = match args.resources {
+        Resources::None => None,
+        Resources::Path(path) => Some(std::path::PathBuf::from(&*path.to_string_lossy())),
+        Resources::Uri(uri) => {
+            let uri = uri.to_string_lossy();
             let path = resource_path(&uri);
             if path.is_none() {
                 log(
@@ -87,7 +101,7 @@ pub(crate) fn instantiate<M: Model>(
         }
     };
     if args.visible && logger.settings.passes(Status::Ok, Category::Events) {
-        log(Status::Ok, "visible=fmi2True ignored (no user interface)");
+        log(Status::Ok, "visible=true ignored (no user interface)");
     }
     let model = match M::instantiate(interface, resources.as_deref()) {
         Ok(model) => model,
@@ -100,7 +114,12 @@ pub(crate) fn instantiate<M: Model>(
             &format!("instantiated {id} for {interface:?}, resources {resources:?}"),
         );
     }
-    Some(Box::new(Instance::new(model, interface, logger)))
+    Some(Box::new(Instance::new(
+        model,
+        interface,
+        logger,
+        args.version,
+    )))
 }
 
 impl<M: Model> Instance<M> {

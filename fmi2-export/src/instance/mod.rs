@@ -21,7 +21,7 @@ use crate::access::VariableIndex;
 use crate::error::{ErrorStatus, ModelError, ModelResult};
 use crate::logging::{Category, Logger, Status};
 use crate::model::{Experiment, Interface, Model};
-use crate::state_machine::{Function, State, allowed};
+use crate::state_machine::{Call, Function, State, Version};
 
 /// Marks a live [`Instance`] (best-effort detection of foreign or freed pointers).
 const INSTANCE_TAG: u64 = u64::from_le_bytes(*b"fmi2inst");
@@ -107,21 +107,25 @@ pub(crate) struct Instance<M: Model> {
     pub logger: Logger,
     /// The table's index, shared by all instances ([`crate::table::Table`]).
     pub vars: &'static VariableIndex,
+    /// The FMI version of the functions that created the instance (the only ones it
+    /// accepts).
+    version: Version,
     /// The function being executed (for messages).
-    current: Function,
+    current: Call,
     /// A warning was logged during the current call.
     warned: bool,
 }
 
 impl<M: Model> Instance<M> {
-    pub fn new(model: M, interface: Interface, logger: Logger) -> Self {
+    pub fn new(model: M, interface: Interface, logger: Logger, version: Version) -> Self {
         Self {
             tag: INSTANCE_TAG,
             model,
             layer: LayerState::new(interface),
             logger,
             vars: &M::table().prepared().vars,
-            current: Function::FreeInstance,
+            version,
+            current: Call::Fmi2(Function::FreeInstance),
             warned: false,
         }
     }
@@ -157,25 +161,30 @@ impl<M: Model> Instance<M> {
     /// Run the body of `f`: check the call against the state machine, catch panics,
     /// log and map faults to a status, and move to the Error (Fatal) state after an
     /// `fmi2Error` (`fmi2Fatal`).
-    pub fn run(
-        &mut self,
-        f: Function,
-        body: impl FnOnce(&mut Self) -> Outcome,
-    ) -> fmi2::fmi2Status {
+    pub fn run(&mut self, f: impl Into<Call>, body: impl FnOnce(&mut Self) -> Outcome) -> Status {
+        let f = f.into();
         self.current = f;
         self.warned = false;
         let result = catch_unwind(AssertUnwindSafe(|| {
-            let state = self.layer.state;
-            if !allowed(self.layer.interface, state, f) {
+            if f.version() != self.version {
                 return Err(Fault::error(format!(
-                    "illegal call sequence (state {state:?})"
+                    "this instance was created by the {:?} interface; it accepts only its \
+                        functions",
+                    self.version
+                )));
+            }
+            let state = self.layer.state;
+            if !f.allowed(self.layer.interface, state) {
+                return Err(Fault::error(format!(
+                    "illegal call sequence (state {})",
+                    f.state_name(state)
                 )));
             }
             #[cfg(feature = "fault-injection")]
             self.inject_fault(f);
             body(self)
         }));
-        let status = match result {
+        match result {
             Ok(Ok(())) if self.warned => Status::Warning,
             Ok(Ok(())) => Status::Ok,
             Ok(Err(fault)) => self.fail(fault),
@@ -183,8 +192,7 @@ impl<M: Model> Instance<M> {
                 status: Status::Fatal,
                 message: panic_message(payload.as_ref()),
             }),
-        };
-        status.to_fmi2()
+        }
     }
 
     fn fail(&mut self, fault: Fault) -> Status {
@@ -233,7 +241,7 @@ impl<M: Model> Instance<M> {
 
     /// Feature `fault-injection`: panic if the instance name asks for it in `f`.
     #[cfg(feature = "fault-injection")]
-    fn inject_fault(&self, f: Function) {
+    fn inject_fault(&self, f: Call) {
         let name = self.logger.instance_name().to_string_lossy();
         let asked = name.strip_prefix(crate::FAULT_INJECTION_PREFIX);
         if asked.and_then(|rest| rest.split('/').next()) == Some(f.name().as_str()) {

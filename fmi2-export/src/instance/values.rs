@@ -1,22 +1,59 @@
-//! `fmi2Get*` / `fmi2Set*`, once for every base type: lookup and settability from the
-//! table, value checks, then the model's hooks.
+//! `fmi2Get*` / `fmi2Set*` (and FMI 3.0's `fmi3Get*` / `fmi3Set*`, see
+//! [`crate::fmi3::values`]), once for every type: lookup and settability from the table,
+//! value checks, then the model's hooks.
 
 use fmi_sys::fmi2;
 use model_description::{BaseType, Kind, Variable};
 
 use super::{Fault, Instance, Outcome};
+use crate::access::VariableIndex;
 use crate::error::ModelResult;
-use crate::model::Model;
+use crate::model::{Interface, Model};
+use crate::state_machine::State;
 
-/// A base type as exchanged through the C API.
+/// What a value reference of a `Get`/`Set` function family names.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Found {
+    /// A variable of the table.
+    Variable(&'static Variable),
+    /// FMI 3.0's independent variable `time` (the layer's clock).
+    Time,
+}
+
+/// A type as exchanged through the C API.
 pub(crate) trait ValueType<M: Model> {
     /// The C element type.
     type C: Copy;
     /// The base type of the table.
     const BASE: BaseType;
-    /// The model's getter.
+    /// The variable `vr` names in this function family, or a message naming it.
+    #[inline]
+    fn find(vars: &VariableIndex, vr: u32) -> Result<Found, String> {
+        vars.get(Self::BASE, vr).map(Found::Variable)
+    }
+    /// The variable `vr` names, if the standard lets `interface` set it in `state`.
+    #[inline]
+    fn find_settable(
+        vars: &VariableIndex,
+        vr: u32,
+        interface: Interface,
+        state: State,
+    ) -> Result<&'static Variable, String> {
+        vars.get_settable(Self::BASE, vr, interface, state)
+    }
+    /// The table's (FMI 2.0) value reference of a variable [`Self::find_settable`]
+    /// accepted.
+    #[inline]
+    fn table_vr(_vars: &VariableIndex, vr: u32) -> u32 {
+        vr
+    }
+    /// The value of the independent variable at time `t`, for types that carry it.
+    fn time(_t: f64) -> Option<Self::C> {
+        None
+    }
+    /// The model's getter (`vr`: the table's, FMI 2.0 value reference).
     fn get(model: &mut M, vr: u32) -> ModelResult<Self::C>;
-    /// The model's setter.
+    /// The model's setter (`vr`: the table's, FMI 2.0 value reference).
     fn set(model: &mut M, vr: u32, value: Self::C) -> ModelResult;
     /// Reject a value the variable cannot take (a message naming it).
     fn check_set(_var: &Variable, _value: Self::C) -> Result<(), String> {
@@ -116,8 +153,15 @@ impl<M: Model> Instance<M> {
     /// `fmi2Get*` of `T`: `out[i]` = value of `vrs[i]`.
     pub fn get_values<T: ValueType<M>>(&mut self, vrs: &[u32], out: &mut [T::C]) -> Outcome {
         for (&vr, out) in vrs.iter().zip(out) {
-            let var = self.vars.get(T::BASE, vr)?;
-            let value = T::get(&mut self.model, vr).map_err(Fault::from)?;
+            let var = match T::find(self.vars, vr)? {
+                Found::Variable(var) => var,
+                Found::Time => {
+                    *out = T::time(self.layer.time)
+                        .ok_or_else(|| Fault::error("`time` is a Float64"))?;
+                    continue;
+                }
+            };
+            let value = T::get(&mut self.model, var.vr).map_err(Fault::from)?;
             if let Some(problem) = T::check_get(var, value) {
                 return Err(Fault::error(problem));
             }
@@ -130,12 +174,12 @@ impl<M: Model> Instance<M> {
     pub fn set_values<T: ValueType<M>>(&mut self, vrs: &[u32], values: &[T::C]) -> Outcome {
         let (interface, state) = (self.interface(), self.layer.state);
         for (&vr, &value) in vrs.iter().zip(values) {
-            let var = self.vars.get_settable(T::BASE, vr, interface, state)?;
+            let var = T::find_settable(self.vars, vr, interface, state)?;
             T::check_set(var, value)?;
         }
         let mut result = Ok(());
         for (&vr, &value) in vrs.iter().zip(values) {
-            let r = T::set(&mut self.model, vr, value);
+            let r = T::set(&mut self.model, T::table_vr(self.vars, vr), value);
             result = self.hook(r);
             if result.is_err() {
                 break;

@@ -1,0 +1,169 @@
+//! The FMI 3.0 writer: the same [`ModelInfo`] as the FMI 2.0 one ([`crate::xml`]) →
+//! [`schema3`](crate::schema3) types → `modelDescription.xml` with `fmiVersion="3.0"`.
+//!
+//! What differs from FMI 2.0, and how the table maps to it:
+//! - value references are unique over all variables: [`ModelInfo::fmi3_vr`];
+//! - the independent variable `time` is declared (value reference [`FMI3_TIME_VR`]);
+//! - Real → `Float64`, Integer → `Int32`, Enumeration → `Enumeration` (accessed as
+//!   Int64), Boolean → `Boolean`; `derivative` and `<ModelStructure>` name value
+//!   references, not indices;
+//! - capability flags: everything optional that the layer does not provide is declared
+//!   false (`fmi2_export`'s FMI 3.0 functions answer it with `fmi3Error`).
+
+use crate::schema as s2;
+use crate::schema3 as s;
+use crate::xml::{log_categories, serialize, type_items, unit_definitions};
+use crate::{
+    Dependencies, DescriptionError, FMI3_TIME_VR, GENERATION_TOOL, Kind, ModelInfo, Unknown, guid,
+    validate,
+};
+
+/// The complete FMI 3.0 `modelDescription.xml` of `info` (UTF-8, with XML declaration),
+/// after [`validate`] accepted it.
+pub fn model_description3_xml(info: &ModelInfo) -> Result<String, DescriptionError> {
+    serialize(&model_description3(info)?, info)
+}
+
+/// The serde tree of `info`'s FMI 3.0 description, after [`validate`] accepted it.
+pub fn model_description3(info: &ModelInfo) -> Result<s::FmiModelDescription, DescriptionError> {
+    validate(info)?;
+    let e = info.default_experiment;
+    Ok(s::FmiModelDescription {
+        fmiVersion: "3.0".into(),
+        modelName: info.model_name.into(),
+        instantiationToken: guid(info),
+        description: info.description.into(),
+        author: info.author.into(),
+        version: info.version.into(),
+        license: info.license.into(),
+        generationTool: GENERATION_TOOL.into(),
+        variableNamingConvention: "structured".into(),
+        ModelExchange: info.model_exchange.then(|| interface(info, false)),
+        CoSimulation: interface(info, true),
+        UnitDefinitions: unit_definitions(info),
+        TypeDefinitions: (!info.enumerations.is_empty()).then(|| s::TypeDefinitions {
+            EnumerationType: info
+                .enumerations
+                .iter()
+                .map(|e| s::EnumerationType {
+                    name: e.name.into(),
+                    Item: type_items(e),
+                })
+                .collect(),
+        }),
+        LogCategories: log_categories(),
+        DefaultExperiment: s2::DefaultExperiment {
+            startTime: e.start_time,
+            stopTime: e.stop_time,
+            tolerance: e.tolerance,
+            stepSize: e.step_size,
+        },
+        ModelVariables: s::ModelVariables {
+            variables: std::iter::once(time())
+                .chain(info.variables.iter().map(|v| variable(info, v)))
+                .collect(),
+        },
+        ModelStructure: model_structure(info),
+    })
+}
+
+/// The capability flags (the same for every FMU of this workspace).
+fn interface(info: &ModelInfo, co_simulation: bool) -> s::Interface {
+    let cs = |v| co_simulation.then_some(v);
+    s::Interface {
+        modelIdentifier: info.model_identifier.into(),
+        needsExecutionTool: false,
+        canBeInstantiatedOnlyOncePerProcess: false,
+        canGetAndSetFMUState: true,
+        canSerializeFMUState: true,
+        providesDirectionalDerivatives: false,
+        providesAdjointDerivatives: false,
+        providesPerElementDependencies: false,
+        needsCompletedIntegratorStep: (!co_simulation).then_some(false),
+        providesEvaluateDiscreteStates: false,
+        canHandleVariableCommunicationStepSize: cs(true),
+        maxOutputDerivativeOrder: co_simulation.then_some(0),
+        providesIntermediateUpdate: cs(false),
+        mightReturnEarlyFromDoStep: cs(false),
+        canReturnEarlyAfterIntermediateUpdate: cs(false),
+        hasEventMode: cs(false),
+    }
+}
+
+/// `<Float64 name="time" causality="independent">`.
+fn time() -> s::Variable {
+    s::Variable::Float64 {
+        common: s::Common {
+            name: "time".into(),
+            valueReference: FMI3_TIME_VR,
+            description: "Simulation time".into(),
+            causality: "independent".into(),
+            variability: "continuous".into(),
+            initial: None,
+        },
+        unit: Some("s".into()),
+        start: None,
+        derivative: None,
+    }
+}
+
+fn variable(info: &ModelInfo, v: &crate::Variable) -> s::Variable {
+    let common = s::Common {
+        name: v.name.into(),
+        valueReference: info.fmi3_vr(v),
+        description: v.description.into(),
+        causality: v.causality.as_str().into(),
+        variability: v.variability.as_str().into(),
+        initial: v.initial.map(|i| i.as_str().into()),
+    };
+    match v.kind {
+        Kind::Real {
+            unit,
+            start,
+            derivative_of,
+        } => s::Variable::Float64 {
+            common,
+            unit: unit.map(Into::into),
+            start,
+            derivative: derivative_of
+                .and_then(|vr| info.real(vr))
+                .map(|d| info.fmi3_vr(d)),
+        },
+        Kind::Integer { start } => s::Variable::Int32 { common, start },
+        Kind::Boolean { start } => s::Variable::Boolean { common, start },
+        Kind::Enumeration { type_name, start } => s::Variable::Enumeration {
+            common,
+            declaredType: type_name.into(),
+            start,
+        },
+    }
+}
+
+fn model_structure(info: &ModelInfo) -> s::ModelStructure {
+    // Unknowns and their dependencies are Reals (validate() checked that they exist).
+    let vr3 = |vr: u32| info.real(vr).map_or(vr, |v| info.fmi3_vr(v));
+    let dependency = |u: &Unknown| s::Dependency {
+        valueReference: vr3(u.vr),
+        dependencies: match &u.dependencies {
+            Dependencies::All => None,
+            Dependencies::On(deps) => {
+                let mut d: Vec<u32> = deps.iter().map(|&vr| vr3(vr)).collect();
+                d.sort_unstable();
+                Some(d.iter().map(u32::to_string).collect::<Vec<_>>().join(" "))
+            }
+        },
+    };
+    let st = &info.structure;
+    let mut initial: Vec<s::Dependency> = st.initial_unknowns.iter().map(dependency).collect();
+    initial.sort_by_key(|d| d.valueReference);
+    let outputs = st.outputs.iter().map(|u| s::Unknown::Output(dependency(u)));
+    // The order of the derivatives is the order of the state vector: kept.
+    let derivatives =
+        (st.derivatives.iter()).map(|u| s::Unknown::ContinuousStateDerivative(dependency(u)));
+    s::ModelStructure {
+        unknowns: outputs
+            .chain(derivatives)
+            .chain(initial.into_iter().map(s::Unknown::InitialUnknown))
+            .collect(),
+    }
+}
