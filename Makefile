@@ -50,7 +50,7 @@ ZIG_VERSION      = 0.16.0
 ZIGBUILD_VERSION = 0.25.0
 ZIG              = $(TOOLS)/ziglang/ziglang/zig
 ZIGBUILD         = $(TOOLS)/bin/cargo-zigbuild
-RUST_TARGETS     = x86_64-pc-windows-gnu aarch64-apple-darwin x86_64-apple-darwin
+RUST_TARGETS     = x86_64-pc-windows-gnu aarch64-apple-darwin x86_64-apple-darwin aarch64-unknown-linux-gnu
 dist-tools: $(ZIG) $(ZIGBUILD)
 	rustup target add $(RUST_TARGETS)
 $(ZIG):

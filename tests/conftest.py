@@ -28,6 +28,16 @@ def controller_fmu() -> str:
     return _fmu("IfsmController")
 
 
+@pytest.fixture(scope="session")
+def plant_fmu3() -> str:
+    return _fmu("fmi3/FlexibleSpaceRobot")
+
+
+@pytest.fixture(scope="session")
+def controller_fmu3() -> str:
+    return _fmu("fmi3/IfsmController")
+
+
 @pytest.fixture(autouse=True)
 def _keep_working_directory():
     """Every test ends in the directory pytest started in. FMPy changes the process-wide

@@ -213,7 +213,7 @@ def test_divergence_is_discarded_naming_the_variable(plant_fmu, capsys):
     assert np.all(np.isfinite(s.get(STATES)))  # the last valid state, never NaN
 
 
-def test_shared_object_exports_only_fmi2_functions(plant_fmu, tmp_path):
+def test_shared_object_exports_only_the_fmi2_and_fmi3_functions(plant_fmu, tmp_path):
     import shutil
     import zipfile
 
@@ -222,5 +222,5 @@ def test_shared_object_exports_only_fmi2_functions(plant_fmu, tmp_path):
         so = z.extract("binaries/linux64/FlexibleSpaceRobot.so", tmp_path)
     out = subprocess.run(["nm", "-D", "--defined-only", so], capture_output=True, text=True, check=True).stdout
     symbols = [line.split()[-1] for line in out.splitlines() if line.strip()]
-    assert [s for s in symbols if not s.startswith("fmi2")] == []
-    assert len(symbols) == 44  # every FMI 2.0 function, CS and ME
+    assert [s for s in symbols if not s.startswith(("fmi2", "fmi3"))] == []
+    assert len(symbols) == 44 + 75  # every FMI 2.0 and FMI 3.0 function, CS and ME

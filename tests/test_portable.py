@@ -10,7 +10,7 @@
   host build cannot load; the newest symbol version is checked;
 - darwin64: checked, not run (no macOS here): both architectures, exports, imports,
   minimum OS;
-- every binary exports exactly the 44 fmi2* functions; FMPy's validation and fmutool -check
+- every binary exports exactly the 44 fmi2* and the 75 fmi3* functions; FMPy's validation and fmutool -check
   pass on the portable FMUs.
 
 The cross builds need `make test-dist`'s environment (the Makefile's CROSS_ENV).
@@ -176,9 +176,10 @@ def test_every_fmu_and_the_ssp_carry_every_platform():
 
 @pytest.mark.parametrize("platform", PLATFORMS)
 @pytest.mark.parametrize("fmu", FMUS)
-def test_exports_exactly_the_fmi2_functions(binaries, fmu, platform):
+def test_exports_exactly_the_fmi2_and_fmi3_functions(binaries, fmu, platform):
     reference = exported(binaries[fmu, "linux64"])[0]
-    assert len(reference) == 44 and all(n.startswith("fmi2") for n in reference)
+    assert sum(n.startswith("fmi2") for n in reference) == 44
+    assert sum(n.startswith("fmi3") for n in reference) == 75 and len(reference) == 44 + 75
     for names in exported(binaries[fmu, platform]):
         assert names == reference
 

@@ -92,7 +92,7 @@ impl Workspace {
                 cmd.env(REAL_LINKER, rust_lld()?);
             }
         }
-        run(&mut cmd, &format!("the {} build", platform.folder))?;
+        run(&mut cmd, &format!("the {} build", platform.target))?;
         Ok(self.target.join(platform.target_dir()).join("release"))
     }
 

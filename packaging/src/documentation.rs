@@ -52,7 +52,7 @@ fn interface_html(info: &ModelInfo) -> String {
 /// The page: `intro_html` (what the model is, the paper reference), the interface, then
 /// every variable with causality, unit, start value and description (all from the table
 /// but the intro).
-pub fn index_html(info: &ModelInfo, intro_html: &str) -> String {
+pub fn index_html(info: &ModelInfo, fmi_version: &str, intro_html: &str) -> String {
     let mut rows = String::new();
     for v in info.variables {
         let (ty, unit, start) = match v.kind {
@@ -97,7 +97,7 @@ pub fn index_html(info: &ModelInfo, intro_html: &str) -> String {
 <p>{description}</p>
 {intro_html}
 {interface}
-<p>FMI 2.0 Co-Simulation{me}. Default experiment: {t0} s to {t1} s, step {h} s, tolerance {tol}.
+<p>FMI {fmi_version} Co-Simulation{me}. Default experiment: {t0} s to {t1} s, step {h} s, tolerance {tol}.
 Licence: {license}.</p>
 <h2>Variables</h2>
 {enums}<table>
@@ -124,8 +124,8 @@ Licence: {license}.</p>
 
 /// One binary of an FMU, for [`platforms_html`].
 pub struct Binary<'a> {
-    /// The folder under `binaries/`.
-    pub folder: &'a str,
+    /// Its folders under `binaries/`, comma-separated.
+    pub folders: String,
     /// What it runs on.
     pub machine: &'a str,
     /// The oldest system it runs on.
@@ -135,13 +135,13 @@ pub struct Binary<'a> {
 }
 
 /// The section listing the FMU's binaries and the systems they need.
-pub fn platforms_html(binaries: &[&Binary]) -> String {
+pub fn platforms_html(binaries: &[Binary]) -> String {
     let rows: String = binaries
         .iter()
         .map(|b| {
             format!(
-                "<tr><td><code>binaries/{}</code></td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                esc(b.folder),
+                "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                esc(&b.folders),
                 esc(b.machine),
                 esc(b.minimum_os),
                 esc(b.tested)

@@ -1,5 +1,6 @@
 //! `packaging` as the linker of the win64 and darwin64 builds: it keeps the export list
-//! that rustc writes for a cdylib to the `fmi2*` functions, then runs the real linker.
+//! that rustc writes for a cdylib to the `fmi2*` and `fmi3*` functions, then runs the real
+//! linker.
 //!
 //! rustc lists every `#[no_mangle]` function of the crate graph in that list, including
 //! `callback_log` of fmi-sys (which its C logger calls back). On ELF, fmi2-export's
@@ -82,16 +83,18 @@ fn install_name(args: &[OsString]) -> Vec<OsString> {
     }
 }
 
-/// Keeps the lines of `text` that a list of this kind needs to export the `fmi2*`
-/// functions: `EXPORTS` and the `fmi2*` names of a `.def` file; the `_fmi2*` names of
-/// an ld64 list (Mach-O prefixes C names with `_`).
+/// Keeps the lines of `text` that a list of this kind needs to export the `fmi2*` and
+/// `fmi3*` functions: `EXPORTS` and the `fmi2*`/`fmi3*` names of a `.def` file; the
+/// `_fmi2*`/`_fmi3*` names of an ld64 list (Mach-O prefixes C names with `_`).
 /// rustc quotes the names of a `.def` file.
-fn fmi2_only(list: &List, text: &str) -> String {
-    let fmi2 = |line: &str| match list {
-        List::Def(_) => line.trim().trim_matches('"').starts_with("fmi2"),
-        List::Ld64(_) => line.trim().starts_with("_fmi2"),
+fn fmi_only(list: &List, text: &str) -> String {
+    let fmi = |name: &str| name.starts_with("fmi2") || name.starts_with("fmi3");
+    let function = |line: &str| match list {
+        List::Def(_) => fmi(line.trim().trim_matches('"')),
+        List::Ld64(_) => line.trim().strip_prefix('_').is_some_and(fmi),
     };
-    let keep = |line: &str| fmi2(line) || matches!(list, List::Def(_)) && line.trim() == "EXPORTS";
+    let keep =
+        |line: &str| function(line) || matches!(list, List::Def(_)) && line.trim() == "EXPORTS";
     text.lines()
         .filter(|l| keep(l))
         .map(|l| format!("{l}\n"))
@@ -104,7 +107,7 @@ fn restrict(list: &List) -> Result<(), String> {
     };
     let text =
         std::fs::read_to_string(path).map_err(|e| format!("reading {}: {e}", path.display()))?;
-    let kept = fmi2_only(list, &text);
+    let kept = fmi_only(list, &text);
     // An empty list would not export nothing: GNU ld then exports every symbol.
     if !kept.contains("fmi2") {
         return Err(format!(
@@ -141,19 +144,22 @@ mod tests {
     }
 
     #[test]
-    fn keeps_the_fmi2_functions_only() {
+    fn keeps_the_fmi_functions_only() {
         let def = List::Def(PathBuf::new());
         assert_eq!(
-            fmi2_only(
+            fmi_only(
                 &def,
-                "EXPORTS\n  \"callback_log\"\n  \"fmi2DoStep\"\n  \"fmi2Reset\"\n"
+                "EXPORTS\n  \"callback_log\"\n  \"fmi2DoStep\"\n  \"fmi2Reset\"\n  \"fmi3DoStep\"\n"
             ),
-            "EXPORTS\n  \"fmi2DoStep\"\n  \"fmi2Reset\"\n"
+            "EXPORTS\n  \"fmi2DoStep\"\n  \"fmi2Reset\"\n  \"fmi3DoStep\"\n"
         );
         let ld64 = List::Ld64(PathBuf::new());
         assert_eq!(
-            fmi2_only(&ld64, "_callback_log\n_fmi2DoStep\n_rust_eh_personality\n"),
-            "_fmi2DoStep\n"
+            fmi_only(
+                &ld64,
+                "_callback_log\n_fmi2DoStep\n_fmi3DoStep\n_rust_eh_personality\n"
+            ),
+            "_fmi2DoStep\n_fmi3DoStep\n"
         );
     }
 }

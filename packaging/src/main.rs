@@ -1,8 +1,10 @@
 //! `cargo run --release -p packaging [-- --dist]`: builds each FMU crate's library and
-//! writes `dist/<modelIdentifier>.fmu` = `modelDescription.xml` (generated from the
-//! crate's variable table) + `binaries/<platform>/<modelIdentifier>.<so|dll|dylib>` +
-//! `documentation/index.html`, then the closed loop of the two as an SSP 1.0 archive,
-//! `dist/FlexibleSpaceRobot_IFSM.ssp` (see [`ssp`]).
+//! writes `dist/<modelIdentifier>.fmu` (FMI 2.0) and `dist/fmi3/<modelIdentifier>.fmu`
+//! (FMI 3.0) = `modelDescription.xml` (generated from the crate's variable table, in that
+//! version) + `binaries/<platform>/<modelIdentifier>.<so|dll|dylib>` (the same libraries,
+//! under each version's platform names) + `documentation/index.html`, then the closed
+//! loop of the FMI 2.0 pair as an SSP 1.0 archive, `dist/FlexibleSpaceRobot_IFSM.ssp`
+//! (see [`ssp`]).
 //!
 //! Without `--dist` (`make fmus`) it builds for this machine only; with it (`make dist`,
 //! the release) for every platform of [`platform::PLATFORMS`] (see [`compile`]).
@@ -89,11 +91,25 @@ fn main() -> ExitCode {
     }
 }
 
-/// The libraries of one platform folder, and how the documentation describes it.
+/// An FMI version the FMUs are written for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Version {
+    /// `dist/<id>.fmu`.
+    Fmi2,
+    /// `dist/fmi3/<id>.fmu`.
+    Fmi3,
+}
+
+/// The libraries of one platform, where each FMI version puts them, and how the
+/// documentation describes them.
 struct Binaries {
-    binary: Binary<'static>,
-    /// The directory cargo wrote them to.
-    dir: PathBuf,
+    machine: &'static str,
+    minimum_os: &'static str,
+    tested: &'static str,
+    /// The FMI 2.0 folder, and the directory cargo wrote its libraries to.
+    fmi2: Option<(&'static str, PathBuf)>,
+    /// The FMI 3.0 tuples, and the directory of each one's libraries.
+    fmi3: Vec<(&'static str, PathBuf)>,
     /// `lib` or nothing, as cargo names the target's libraries.
     prefix: &'static str,
     /// `so`, `dll` or `dylib`.
@@ -101,44 +117,53 @@ struct Binaries {
 }
 
 impl Binaries {
-    fn release(p: &'static platform::Platform, dir: PathBuf) -> Self {
+    fn release(p: &'static platform::Platform, target: &Path, dir: PathBuf) -> Self {
         Self {
-            binary: Binary {
-                folder: p.folder,
-                machine: p.machine,
-                minimum_os: p.minimum_os,
-                tested: p.tested,
-            },
-            dir,
+            machine: p.machine,
+            minimum_os: p.minimum_os,
+            tested: p.tested,
+            fmi2: p.folder.map(|f| (f, dir)),
+            fmi3: (p.tuples.iter())
+                .map(|t| (t.tuple, target.join(t.target_dir).join("release")))
+                .collect(),
             prefix: p.prefix,
             extension: p.extension,
         }
     }
 
     fn host(dir: PathBuf) -> Result<Self, String> {
-        let folder = platform::host_folder().ok_or_else(|| {
-            format!(
-                "the FMI standard names no platform folder for {} {}",
-                std::env::consts::OS,
-                std::env::consts::ARCH
-            )
-        })?;
+        let (folder, tuple) = match (platform::host_folder(), platform::host_tuple()) {
+            (None, None) => {
+                return Err(format!(
+                    "the FMI standard names no platform folder for {} {}",
+                    std::env::consts::OS,
+                    std::env::consts::ARCH
+                ));
+            }
+            found => found,
+        };
         Ok(Self {
-            binary: Binary {
-                folder,
-                machine: "the build machine (host build, make fmus)",
-                minimum_os: "the build machine's system (make dist builds the portable release)",
-                tested: "make test",
-            },
-            dir,
+            machine: "the build machine (host build, make fmus)",
+            minimum_os: "the build machine's system (make dist builds the portable release)",
+            tested: "make test",
+            fmi2: folder.map(|f| (f, dir.clone())),
+            fmi3: tuple.map(|t| (t, dir)).into_iter().collect(),
             prefix: std::env::consts::DLL_PREFIX,
             extension: std::env::consts::DLL_EXTENSION,
         })
     }
 
-    /// The library of cargo package `package` (`fmu-plant` → `libfmu_plant.so`).
-    fn library(&self, package: &str) -> PathBuf {
-        self.dir.join(format!(
+    /// The folders of `version` and the directory of each one's libraries.
+    fn folders(&self, version: Version) -> Vec<(&'static str, &Path)> {
+        match version {
+            Version::Fmi2 => (self.fmi2.iter()).map(|(f, d)| (*f, d.as_path())).collect(),
+            Version::Fmi3 => (self.fmi3.iter()).map(|(f, d)| (*f, d.as_path())).collect(),
+        }
+    }
+
+    /// The library of cargo package `package` (`fmu-plant` → `libfmu_plant.so`) in `dir`.
+    fn library(&self, dir: &Path, package: &str) -> PathBuf {
+        dir.join(format!(
             "{}{}.{}",
             self.prefix,
             package.replace('-', "_"),
@@ -170,15 +195,20 @@ fn run(dist: bool) -> Result<(), String> {
             .map(|p| Ok((p, ws.build_for(p, &packages)?)))
             .collect::<Result<Vec<_>, String>>()?
             .into_iter()
-            .map(|(p, dir)| Binaries::release(p, dir))
+            .map(|(p, dir)| Binaries::release(p, &ws.target, dir))
             .collect()
     } else {
         vec![Binaries::host(ws.build_host(&packages)?)?]
     };
+    let fmi3_dir = dist_dir.join("fmi3");
+    std::fs::create_dir_all(&fmi3_dir)
+        .map_err(|e| format!("creating {}: {e}", fmi3_dir.display()))?;
     for fmu in &fmus {
-        let path = dist_dir.join(format!("{}.fmu", fmu.info.model_identifier));
-        write_fmu(fmu, &builds, &path)?;
-        println!("wrote {}", path.display());
+        for (version, dir) in [(Version::Fmi2, &dist_dir), (Version::Fmi3, &fmi3_dir)] {
+            let path = dir.join(format!("{}.fmu", fmu.info.model_identifier));
+            write_fmu(fmu, &builds, version, &path)?;
+            println!("wrote {}", path.display());
+        }
     }
     write_system(&dist_dir)?;
     Ok(())
@@ -222,24 +252,39 @@ fn write_system(dist: &Path) -> Result<(), String> {
     Ok(())
 }
 
-fn write_fmu(fmu: &Fmu, builds: &[Binaries], path: &Path) -> Result<(), String> {
+fn write_fmu(fmu: &Fmu, builds: &[Binaries], version: Version, path: &Path) -> Result<(), String> {
     let id = fmu.info.model_identifier;
-    let xml = model_description::model_description_xml(fmu.info).map_err(|e| e.to_string())?;
-    let binaries: Vec<&Binary> = builds.iter().map(|b| &b.binary).collect();
+    let (xml, fmi) = match version {
+        Version::Fmi2 => (model_description::model_description_xml(fmu.info), "2.0"),
+        Version::Fmi3 => (model_description::model_description3_xml(fmu.info), "3.0"),
+    };
+    let xml = xml.map_err(|e| e.to_string())?;
+    let binaries: Vec<Binary> = builds
+        .iter()
+        .filter_map(|b| {
+            let folders: Vec<&str> = b.folders(version).iter().map(|(f, _)| *f).collect();
+            (!folders.is_empty()).then(|| Binary {
+                folders: folders.join(", "),
+                machine: b.machine,
+                minimum_os: b.minimum_os,
+                tested: b.tested,
+            })
+        })
+        .collect();
     let intro = format!(
         "{}\n{PAPER}\n{}",
         fmu.intro_html,
         documentation::platforms_html(&binaries)
     );
-    let html = documentation::index_html(fmu.info, &intro);
+    let html = documentation::index_html(fmu.info, fmi, &intro);
     let mut entries = vec![("modelDescription.xml".to_string(), xml.into_bytes())];
     for b in builds {
-        let lib = b.library(fmu.package);
-        let data = std::fs::read(&lib).map_err(|e| format!("reading {}: {e}", lib.display()))?;
-        entries.push((
-            format!("binaries/{}/{id}.{}", b.binary.folder, b.extension),
-            data,
-        ));
+        for (folder, dir) in b.folders(version) {
+            let lib = b.library(dir, fmu.package);
+            let data =
+                std::fs::read(&lib).map_err(|e| format!("reading {}: {e}", lib.display()))?;
+            entries.push((format!("binaries/{folder}/{id}.{}", b.extension), data));
+        }
     }
     entries.push(("documentation/index.html".to_string(), html.into_bytes()));
     let file =
@@ -277,7 +322,7 @@ mod tests {
                 );
                 rest = after;
             }
-            let html = documentation::index_html(fmu.info, fmu.intro_html);
+            let html = documentation::index_html(fmu.info, "2.0", fmu.intro_html);
             assert!(html.contains("<p>Inputs ("), "{}", fmu.package);
             assert!(
                 !html.contains("nominal model at the measured state"),
