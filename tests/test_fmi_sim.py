@@ -49,6 +49,8 @@ What is compared, and why the tolerances are what they are (the measured figures
 5. ME input event (the same step at 0.5): the Richardson-extrapolated Euler solution
    (h = 5e-5 s and its half) is within 1e-4 of the CS switch at 0.5 and more than 1e-2
    from the switch at 0.501 — in ME fmi-sim handles the event at the right time.
+6. The FMI 3.0 plant through fmi-sim's FMI 3.0 importer gives the FMI 2.0 plant's numbers:
+   ME bitwise, CS within 1e-11 (measured 2.0e-13; see the test).
 """
 
 import functools
@@ -294,3 +296,27 @@ def test_model_exchange_handles_the_input_step_as_an_event(fmi_sim, plant_fmu, t
         f"at 0.501: {rich[0.501]:.1e}"
     )
     assert rich[0.5] <= 1e-4 and rich[0.501] > 1e-2
+
+
+def test_fmi3_fmu_gives_fmi_sim_the_fmi2_numbers(fmi_sim, plant_fmu, plant_fmu3, tmp_path):
+    """6. The FMI 3.0 plant (dist/fmi3/) through fmi-sim's FMI 3.0 importer: CS as in 1
+    (1 s) and ME with Euler (0.2 s at 5e-5 s) against the FMI 2.0 plant through fmi-sim's
+    FMI 2.0 importer. ME is bitwise equal (the same derivatives at the same points); in CS
+    fmi-sim's two importers advance time differently in the last bits, which moves the
+    plant's error-controlled steps inside rtol 1e-10: allowed 1e-11."""
+    fmi_sim = require(fmi_sim)
+    stop = 1.0
+    csv = write_csv(tmp_path / "in.csv", [(0.0, *CONSTANT.values()), (stop, *CONSTANT.values())], list(CONSTANT))
+    cs = [
+        run(fmi_sim, fmu, tmp_path, "co-simulation", stop, H_CS, START, csv, tolerance=1e-10, tag=f"cs{k}")
+        for k, fmu in enumerate((plant_fmu, plant_fmu3))
+    ]
+    me = [
+        run(fmi_sim, fmu, tmp_path, "model-exchange", 0.2, 5e-5, START, csv, tag=f"me{k}")
+        for k, fmu in enumerate((plant_fmu, plant_fmu3))
+    ]
+    d_cs = np.abs(cs[0][1] - cs[1][1]).max()
+    print(f"fmi-sim, FMI 3.0 vs FMI 2.0 plant: CS max |diff| {d_cs:.1e}; ME {np.abs(me[0][1] - me[1][1]).max():.1e}")
+    assert np.array_equal(cs[0][0], cs[1][0]) and d_cs <= 1e-11
+    assert np.array_equal(me[0][1], me[1][1]) and np.array_equal(me[0][2], me[1][2])
+    assert np.abs(cs[1][1][-1, STATES.index("q1")] - cs[1][1][0, STATES.index("q1")]) > 0.1

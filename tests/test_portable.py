@@ -10,8 +10,12 @@
   host build cannot load; the newest symbol version is checked;
 - darwin64: checked, not run (no macOS here): both architectures, exports, imports,
   minimum OS;
-- every binary exports exactly the 44 fmi2* and the 75 fmi3* functions; FMPy's validation and fmutool -check
-  pass on the portable FMUs.
+- aarch64-linux (FMI 3.0 only): the master built for aarch64 (glibc 2.17) runs the shipped
+  shared objects under qemu-user with Debian's arm64 glibc (`qemu-aarch64-static -L
+  /usr/aarch64-linux-gnu`), compared with x86_64; the newest symbol version is checked;
+- the FMI 3.0 FMUs ship the FMI 2.0 ones' libraries (the darwin ones as thin slices);
+- every binary exports exactly the 44 fmi2* and the 75 fmi3* functions; FMPy's validation
+  and fmutool -check pass on the portable FMUs of both versions.
 
 The cross builds need `make test-dist`'s environment (the Makefile's CROSS_ENV).
 """
@@ -37,15 +41,32 @@ FMUS = ("FlexibleSpaceRobot", "IfsmController")
 WINE = "/usr/lib/wine/wine64"
 WINDOWS = "x86_64-pc-windows-gnu"
 GLIBC_217 = "x86_64-unknown-linux-gnu.2.17"
-# The platform table of packaging (the one place that lists them): folder -> its fields.
+# The platform table of packaging (the one place that lists them), one block per platform.
+_BLOCKS = [
+    b
+    for b in (ROOT / "packaging/src/platform.rs").read_text().split("    Platform {")[1:]
+    if "extension:" in b
+]
+
+
+def _field(block, name):
+    return re.search(rf'{name}: "([^"]+)"', block, re.S).group(1)
+
+
+# FMI 2.0 folder -> its fields (platforms FMI 2.0 names).
 PLATFORMS = {
-    m["folder"]: m
-    for m in re.finditer(
-        r'folder: "(?P<folder>[^"]+)",.*?extension: "(?P<extension>[^"]+)",.*?minimum_os: "(?P<minimum_os>[^"]+)"',
-        (ROOT / "packaging/src/platform.rs").read_text(),
-        re.S,
-    )
+    m.group(1): {"extension": _field(b, "extension"), "minimum_os": _field(b, "minimum_os")}
+    for b in _BLOCKS
+    if (m := re.search(r'folder: Some\("([^"]+)"\)', b))
 }
+# FMI 3.0 platform tuple -> its fields.
+TUPLES = {
+    t: {"extension": _field(b, "extension"), "minimum_os": _field(b, "minimum_os")}
+    for b in _BLOCKS
+    for t in re.findall(r'tuple: "([^"]+)"', b)
+}
+AARCH64_GLIBC_217 = "aarch64-unknown-linux-gnu.2.17"
+QEMU = ["qemu-aarch64-static", "-L", "/usr/aarch64-linux-gnu"]
 # The output that stays within the integrator's tolerance over the issue's horizon (2 s).
 COORDINATES = ("q_b", "q0", "q1", "q2")
 ROTORS = ("qm1", "qm2")
@@ -71,16 +92,17 @@ def zigbuild(*args):
 
 @pytest.fixture(scope="session")
 def binaries(tmp_path_factory):
-    """(FMU, platform folder) -> its binary, extracted from dist/<FMU>.fmu."""
+    """(FMU, platform folder or FMI 3.0 tuple) -> its binary, extracted from dist/<FMU>.fmu
+    (FMI 2.0 folders) and dist/fmi3/<FMU>.fmu (tuples)."""
     out = {}
     for fmu in FMUS:
-        path = DIST / f"{fmu}.fmu"
-        assert path.exists(), f"{path} is missing: run `make dist`"
-        folder = tmp_path_factory.mktemp(fmu)
-        with zipfile.ZipFile(path) as z:
-            z.extractall(folder)
-        for platform, p in PLATFORMS.items():
-            out[fmu, platform] = folder / "binaries" / platform / f"{fmu}.{p['extension']}"
+        for path, folders in [(DIST / f"{fmu}.fmu", PLATFORMS), (DIST / "fmi3" / f"{fmu}.fmu", TUPLES)]:
+            assert path.exists(), f"{path} is missing: run `make dist`"
+            folder = tmp_path_factory.mktemp(fmu)
+            with zipfile.ZipFile(path) as z:
+                z.extractall(folder)
+            for platform, p in folders.items():
+                out[fmu, platform] = folder / "binaries" / platform / f"{fmu}.{p['extension']}"
     return out
 
 
@@ -103,12 +125,14 @@ def wine(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def masters():
-    """tools/closed-loop built for Windows and for glibc 2.17."""
+    """tools/closed-loop built for Windows, for glibc 2.17 and for aarch64 (glibc 2.17)."""
     cargo("build", "--release", "--quiet", "-p", "closed-loop", "--target", WINDOWS)
     zigbuild("--release", "--quiet", "-p", "closed-loop", "--target", GLIBC_217)
+    zigbuild("--release", "--quiet", "-p", "closed-loop", "--target", AARCH64_GLIBC_217)
     return {
         "win64": TARGET / WINDOWS / "release/closed-loop.exe",
         "linux64": TARGET / "x86_64-unknown-linux-gnu/release/closed-loop",
+        "aarch64-linux": TARGET / "aarch64-unknown-linux-gnu/release/closed-loop",
     }
 
 
@@ -135,11 +159,13 @@ def closed_loop(prefix, master, binaries, platform, env=None):
 @pytest.fixture(scope="session")
 def runs(binaries, masters, wine, old_userland):
     """The closed loop: linux64 natively (glibc here), linux64 under Debian 11's loader
-    (glibc 2.31, the same binaries), win64 under wine."""
+    (glibc 2.31, the same binaries), win64 under wine, and the FMI 3.0 FMUs' aarch64-linux
+    binaries under qemu-user (Debian's arm64 glibc, the version of this machine's)."""
     return {
         "linux64": closed_loop([], masters["linux64"], binaries, "linux64"),
         "debian11": closed_loop(old_userland, masters["linux64"], binaries, "linux64"),
         "win64": closed_loop([WINE], masters["win64"], binaries, "win64", env=wine),
+        "aarch64-linux": closed_loop(QEMU, masters["aarch64-linux"], binaries, "aarch64-linux"),
     }
 
 
@@ -165,16 +191,18 @@ def exported(path):
 
 
 def test_every_fmu_and_the_ssp_carry_every_platform():
+    assert list(TUPLES) == ["x86_64-linux", "aarch64-linux", "x86_64-windows", "x86_64-darwin", "aarch64-darwin"]
     for fmu in FMUS:
-        with zipfile.ZipFile(DIST / f"{fmu}.fmu") as z:
-            found = sorted(n for n in z.namelist() if n.startswith("binaries/"))
-        assert found == sorted(f"binaries/{f}/{fmu}.{p['extension']}" for f, p in PLATFORMS.items())
+        for path, folders in [(DIST / f"{fmu}.fmu", PLATFORMS), (DIST / "fmi3" / f"{fmu}.fmu", TUPLES)]:
+            with zipfile.ZipFile(path) as z:
+                found = sorted(n for n in z.namelist() if n.startswith("binaries/"))
+            assert found == sorted(f"binaries/{f}/{fmu}.{p['extension']}" for f, p in folders.items())
     with zipfile.ZipFile(DIST / "FlexibleSpaceRobot_IFSM.ssp") as z:
         for fmu in FMUS:
             assert z.read(f"resources/{fmu}.fmu") == (DIST / f"{fmu}.fmu").read_bytes()
 
 
-@pytest.mark.parametrize("platform", PLATFORMS)
+@pytest.mark.parametrize("platform", [*PLATFORMS, *TUPLES])
 @pytest.mark.parametrize("fmu", FMUS)
 def test_exports_exactly_the_fmi2_and_fmi3_functions(binaries, fmu, platform):
     reference = exported(binaries[fmu, "linux64"])[0]
@@ -185,8 +213,25 @@ def test_exports_exactly_the_fmi2_and_fmi3_functions(binaries, fmu, platform):
 
 
 @pytest.mark.parametrize("fmu", FMUS)
-def test_linux64_needs_at_most_glibc_2_17(binaries, fmu):
-    so = lief.parse(str(binaries[fmu, "linux64"]))
+def test_fmi3_ships_the_fmi2_binaries(binaries, fmu):
+    """One library per platform: the FMI 3.0 FMU's x86_64-linux and x86_64-windows binaries
+    are the FMI 2.0 FMU's linux64 and win64 ones, byte for byte; its darwin ones are the
+    two architectures of the universal darwin64 binary."""
+    for fmi2, fmi3 in [("linux64", "x86_64-linux"), ("win64", "x86_64-windows")]:
+        assert binaries[fmu, fmi2].read_bytes() == binaries[fmu, fmi3].read_bytes()
+    fat = lief.MachO.parse(str(binaries[fmu, "darwin64"]))
+    universal = sorted(sorted(s.name for s in m.exported_symbols) for m in fat)
+    thin = sorted(
+        sorted(s.name for s in lief.MachO.parse(str(binaries[fmu, t])).at(0).exported_symbols)
+        for t in ("x86_64-darwin", "aarch64-darwin")
+    )
+    assert thin == universal
+
+
+@pytest.mark.parametrize("platform", ["linux64", "aarch64-linux"])
+@pytest.mark.parametrize("fmu", FMUS)
+def test_linux_needs_at_most_glibc_2_17(binaries, fmu, platform):
+    so = lief.parse(str(binaries[fmu, platform]))
     versions = {
         tuple(int(x) for x in a.name.removeprefix("GLIBC_").split("."))
         for r in so.symbols_version_requirement
@@ -194,7 +239,8 @@ def test_linux64_needs_at_most_glibc_2_17(binaries, fmu):
         if a.name.startswith("GLIBC_")
     }
     assert max(versions) <= (2, 17), sorted(versions)
-    assert set(so.libraries) <= {"libc.so.6", "libm.so.6", "libpthread.so.0", "libdl.so.2", "ld-linux-x86-64.so.2"}
+    loaders = {"ld-linux-x86-64.so.2", "ld-linux-aarch64.so.1"}
+    assert set(so.libraries) <= {"libc.so.6", "libm.so.6", "libpthread.so.0", "libdl.so.2", *loaders}
 
 
 @pytest.mark.parametrize("fmu", FMUS)
@@ -269,6 +315,20 @@ def test_win64_closed_loop_differs_from_linux64_in_the_last_digits_for_10_s(runs
     assert d_win[worst] <= 1e-2, (worst, d_win[worst])
 
 
+def test_aarch64_linux_closed_loop_runs_under_qemu_and_matches_x86_64(runs):
+    """The FMI 3.0 FMUs' aarch64-linux binaries, driven by tools/closed-loop built for
+    aarch64 and run by qemu-user, over the paper's 10 s: within the bounds the win64 loop
+    keeps (docs/CONFORMANCE.md, section 9: the loop amplifies last-bit differences of the
+    math library)."""
+    arm, x86 = runs["aarch64-linux"], runs["linux64"]
+    assert arm["time"][-1] == 10.0 and arm.shape == x86.shape
+    d = relative_difference(arm, x86)
+    worst = max(d, key=d.get)
+    print(f"aarch64 vs x86_64, 0-10 s: worst {worst} {d[worst]:.2e}; positions " + ", ".join(f"{n} {d[n]:.1e}" for n in POSITIONS))
+    assert max(d[n] for n in COORDINATES) <= 1e-5 and max(d[n] for n in ROTORS) <= 1e-4
+    assert d[worst] <= 1e-2, (worst, d[worst])
+
+
 def test_win64_passes_the_conformance_tests_under_wine(binaries, wine):
     """fmu-plant/tests/conformance.rs and fmu-controller/tests/conformance.rs, built for
     Windows and run by wine (cargo's runner) on the shipped DLLs and on Windows builds of
@@ -328,7 +388,7 @@ def test_linux64_gives_fmpy_the_host_builds_results(binaries, tmp_path):
     assert portable.tobytes() == built_here.tobytes()
 
 
-@pytest.mark.parametrize("fmu", FMUS)
+@pytest.mark.parametrize("fmu", [*FMUS, *(f"fmi3/{f}" for f in FMUS)])
 def test_fmpy_validate_and_fmutool_check_pass(fmu):
     path = str(DIST / f"{fmu}.fmu")
     for tool, args in [("fmpy", ["validate", path]), ("fmutool", ["-input", path, "-check"])]:

@@ -133,8 +133,21 @@ pub struct Interface {
 /// `<TypeDefinitions>`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TypeDefinitions {
+    #[serde(rename = "Float64Type")]
+    pub Float64Type: Vec<Float64Type>,
     #[serde(rename = "EnumerationType")]
     pub EnumerationType: Vec<EnumerationType>,
+}
+
+/// `<Float64Type name unit>`: a unit as a type, which a variable names as its
+/// `declaredType` (what importers that read the unit only from a declared type, such as
+/// rust-fmi's fmi-sim, need; the standard allows both).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Float64Type {
+    #[serde(rename = "@name")]
+    pub name: String,
+    #[serde(rename = "@unit")]
+    pub unit: String,
 }
 
 /// `<EnumerationType name>` with its items.
@@ -177,8 +190,9 @@ pub enum Variable {
     Float64 {
         #[serde(flatten)]
         common: Common,
-        #[serde(rename = "@unit", skip_serializing_if = "Option::is_none")]
-        unit: Option<String>,
+        /// The [`Float64Type`] of its unit.
+        #[serde(rename = "@declaredType", skip_serializing_if = "Option::is_none")]
+        declaredType: Option<String>,
         #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
         start: Option<f64>,
         /// The value reference of the state this is the derivative of.

@@ -7,6 +7,9 @@
 //! - Real → `Float64`, Integer → `Int32`, Enumeration → `Enumeration` (accessed as
 //!   Int64), Boolean → `Boolean`; `derivative` and `<ModelStructure>` name value
 //!   references, not indices;
+//! - a Real's unit is its `declaredType`, a `<Float64Type>` named as the unit (the
+//!   standard allows a `unit` attribute too; some importers, rust-fmi's fmi-sim among
+//!   them, read units only from a declared type);
 //! - capability flags: everything optional that the layer does not provide is declared
 //!   false (`fmi2_export`'s FMI 3.0 functions answer it with `fmi3Error`).
 
@@ -41,16 +44,7 @@ pub fn model_description3(info: &ModelInfo) -> Result<s::FmiModelDescription, De
         ModelExchange: info.model_exchange.then(|| interface(info, false)),
         CoSimulation: interface(info, true),
         UnitDefinitions: unit_definitions(info),
-        TypeDefinitions: (!info.enumerations.is_empty()).then(|| s::TypeDefinitions {
-            EnumerationType: info
-                .enumerations
-                .iter()
-                .map(|e| s::EnumerationType {
-                    name: e.name.into(),
-                    Item: type_items(e),
-                })
-                .collect(),
-        }),
+        TypeDefinitions: type_definitions(info),
         LogCategories: log_categories(),
         DefaultExperiment: s2::DefaultExperiment {
             startTime: e.start_time,
@@ -65,6 +59,27 @@ pub fn model_description3(info: &ModelInfo) -> Result<s::FmiModelDescription, De
         },
         ModelStructure: model_structure(info),
     })
+}
+
+/// A `<Float64Type>` per unit (named as the unit), and the enumeration types.
+fn type_definitions(info: &ModelInfo) -> Option<s::TypeDefinitions> {
+    let units: std::collections::BTreeSet<&str> = info.reals().filter_map(|v| v.unit()).collect();
+    let definitions = s::TypeDefinitions {
+        Float64Type: (units.into_iter())
+            .map(|u| s::Float64Type {
+                name: u.into(),
+                unit: u.into(),
+            })
+            .collect(),
+        EnumerationType: (info.enumerations.iter())
+            .map(|e| s::EnumerationType {
+                name: e.name.into(),
+                Item: type_items(e),
+            })
+            .collect(),
+    };
+    let empty = definitions.Float64Type.is_empty() && definitions.EnumerationType.is_empty();
+    (!empty).then_some(definitions)
 }
 
 /// The capability flags (the same for every FMU of this workspace).
@@ -101,7 +116,7 @@ fn time() -> s::Variable {
             variability: "continuous".into(),
             initial: None,
         },
-        unit: Some("s".into()),
+        declaredType: None,
         start: None,
         derivative: None,
     }
@@ -123,7 +138,7 @@ fn variable(info: &ModelInfo, v: &crate::Variable) -> s::Variable {
             derivative_of,
         } => s::Variable::Float64 {
             common,
-            unit: unit.map(Into::into),
+            declaredType: unit.map(Into::into),
             start,
             derivative: derivative_of
                 .and_then(|vr| info.real(vr))
