@@ -9,7 +9,7 @@
 #![allow(non_snake_case)]
 
 /// The shared harness of the FMU crates' conformance tests (for its list of functions).
-mod common;
+use fmi_conformance::fmi2 as common;
 
 #[path = "../examples/oscillator/model.rs"]
 #[allow(dead_code)]

@@ -3,12 +3,10 @@
 //! every reachable Co-Simulation state against the standard's table, recovery from
 //! errors, panic safety (with the `fault-injection` build in `target/fault-injection`),
 //! and argument validation. The checks are shared with the plant:
-//! `fmi2-export/tests/common/`.
+//! the `fmi-conformance` crate.
 
-#[path = "../../fmi2-export/tests/common/mod.rs"]
-mod common;
-
-use common::Spec;
+use fmi_conformance::conformance_tests;
+use fmi_conformance::fmi2::Spec;
 use fmu_controller::variables;
 use std::sync::OnceLock;
 

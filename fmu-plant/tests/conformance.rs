@@ -3,12 +3,10 @@
 //! reachable state of CS and ME against the standard's tables, recovery from errors,
 //! panic safety (with the `fault-injection` build in `target/fault-injection`), and
 //! argument validation. The checks are shared with the controller:
-//! `fmi2-export/tests/common/`.
+//! the `fmi-conformance` crate.
 
-#[path = "../../fmi2-export/tests/common/mod.rs"]
-mod common;
-
-use common::Spec;
+use fmi_conformance::conformance_tests;
+use fmi_conformance::fmi2::Spec;
 use fmu_plant::variables;
 use std::sync::OnceLock;
 

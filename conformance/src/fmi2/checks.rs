@@ -679,7 +679,7 @@ macro_rules! conformance_tests {
         $(
             #[test]
             fn $name() {
-                common::checks::$name($spec());
+                $crate::fmi2::checks::$name($spec());
             }
         )*
     };

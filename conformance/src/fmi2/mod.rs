@@ -1,15 +1,12 @@
-//! The shared conformance harness of the FMU crates' tests: load a built FMU shared
-//! object with libloading, capture its log per instance, drive an instance into any
-//! reachable state of the FMI 2.0 state machine, and call any of the 44 `fmi2*`
-//! functions on it with valid arguments.
+//! The FMI 2.0 harness: load a built FMU shared object with libloading, capture its log
+//! per instance, drive an instance into any reachable state of the FMI 2.0 state
+//! machine, and call any of the 44 `fmi2*` functions on it with valid arguments.
 //!
-//! Included by `fmu-plant/tests/conformance.rs` and `fmu-controller/tests/conformance.rs`
-//! with `#[path = "../../fmi2-export/tests/common/mod.rs"] mod common;` (it is a module
-//! directory, so cargo does not build it as a test of its own). The checks built on it
-//! are in [`checks`]; the standard's tables, transcribed independently of the layer, in
-//! [`standard`].
+//! Used by `fmu-plant/tests/conformance.rs`, `fmu-controller/tests/conformance.rs` and
+//! `fmi2-export/tests/abi.rs`. The checks built on it are in [`checks`]; the standard's
+//! tables, transcribed independently of the layer, in [`standard`].
 
-#![allow(dead_code, non_snake_case, clippy::missing_safety_doc)]
+#![allow(non_snake_case)]
 
 pub mod checks;
 pub mod standard;
@@ -21,9 +18,7 @@ use std::ptr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock};
 
-pub use fmi2_export::fmi_sys::fmi2::{
-    self as f, Fmi2Binding, fmi2Component, fmi2FMUstate, fmi2Status,
-};
+pub use fmi_sys::fmi2::{self as f, Fmi2Binding, fmi2Component, fmi2FMUstate, fmi2Status};
 use model_description::ModelInfo;
 pub use standard::State;
 
