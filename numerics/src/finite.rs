@@ -4,8 +4,10 @@ use nalgebra::SVector;
 
 /// Index of the first NaN or infinite component of `v`, if any. The common all-finite case
 /// is one branch-free pass (an `&` of the components' `is_finite`, which the compiler
-/// vectorises); the position is searched only when something is not finite.
-#[inline]
+/// vectorises); the position is searched only when something is not finite. Always
+/// inlined: it guards every right-hand-side evaluation, and as a call it costs more than
+/// its work.
+#[inline(always)]
 pub fn first_non_finite<const N: usize>(v: &SVector<f64, N>) -> Option<usize> {
     if v.iter().fold(true, |all, x| all & x.is_finite()) {
         return None;

@@ -22,7 +22,10 @@ impl<const N: usize> Integrator<N> {
 
     /// Dormand–Prince integration over `[t0, t1]`, `t1 > t0`, finite `y0` and
     /// `k1 = f(t0, y0)`, counting into `stats`. Returns the solution, its derivative
-    /// (the last stage) and the step to carry.
+    /// (the last stage) and the step to carry. Inlined into its one caller, so that the
+    /// state vectors are not copied across a call (a change elsewhere in an FMU crate
+    /// could otherwise tip LLVM's choice: docs/PERFORMANCE.md).
+    #[inline(always)]
     pub(super) fn advance_dp<F, E>(
         &self,
         f: &mut F,
