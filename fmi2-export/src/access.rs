@@ -21,9 +21,10 @@ pub(crate) struct VariableIndex {
     dense: [Vec<Option<Entry>>; 4],
     /// The variables with larger value references.
     sparse: HashMap<(BaseType, u32), Entry>,
-    /// The variables by FMI 3.0 value reference ([`ModelInfo::fmi3_vr`], dense by
-    /// construction).
-    fmi3: Vec<Option<Entry>>,
+    /// The first FMI 3.0 value reference of the Reals, the Integers (and Enumerations)
+    /// and the Booleans: FMI 3.0's are FMI 2.0's shifted by these
+    /// ([`ModelInfo::fmi3_vr`]), so a lookup is a subtraction.
+    fmi3_offsets: [u32; 3],
 }
 
 /// Value references up to this bound are looked up by indexing (a table of at most this
@@ -53,13 +54,14 @@ impl Entry {
 impl VariableIndex {
     pub(crate) fn new(info: &ModelInfo) -> Self {
         let mut index = Self::of(info.variables);
-        for v in info.variables {
-            let vr = info.fmi3_vr(v) as usize;
-            if index.fmi3.len() <= vr {
-                index.fmi3.resize(vr + 1, None);
-            }
-            index.fmi3[vr] = Some(Entry::new(v));
-        }
+        let first = |base| {
+            let vrs = info.variables.iter().filter(|v| v.kind.base_type() == base);
+            vrs.map(|v| info.fmi3_vr(v) - v.vr).next()
+        };
+        let after_reals = 1 + info.reals().count() as u32;
+        let integers = first(BaseType::Integer).unwrap_or(after_reals);
+        let booleans = first(BaseType::Boolean).unwrap_or(integers);
+        index.fmi3_offsets = [first(BaseType::Real).unwrap_or(1), integers, booleans];
         index
     }
 
@@ -67,7 +69,7 @@ impl VariableIndex {
         let mut index = Self {
             dense: Default::default(),
             sparse: HashMap::new(),
-            fmi3: Vec::new(),
+            fmi3_offsets: [0; 3],
         };
         for v in variables {
             let (base, entry) = (v.kind.base_type(), Entry::new(v));
@@ -125,28 +127,44 @@ impl VariableIndex {
         }
     }
 
+    /// The base type and the table's (FMI 2.0) value reference of FMI 3.0 value
+    /// reference `vr` (`vr` > 0: 0 is `time`); `None` below the first offset.
+    #[inline(always)]
+    pub(crate) fn split3(&self, vr: u32) -> Option<(BaseType, u32)> {
+        let [reals, integers, booleans] = self.fmi3_offsets;
+        match vr {
+            _ if vr >= booleans => Some((BaseType::Boolean, vr - booleans)),
+            _ if vr >= integers => Some((BaseType::Integer, vr - integers)),
+            _ if vr >= reals => Some((BaseType::Real, vr - reals)),
+            _ => None,
+        }
+    }
+
     /// The variable with FMI 3.0 value reference `vr`, or a message naming the reference
     /// (`time` is not a table variable: see [`crate::fmi3::values`]).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn get3(&self, vr: u32) -> Result<&'static Variable, String> {
-        match self.fmi3.get(vr as usize) {
-            Some(Some(e)) => Ok(e.var),
-            _ => Err(format!("unknown value reference {vr}")),
+        match self.split3(vr).and_then(|(base, v)| self.find(base, v)) {
+            Some(var) => Ok(var),
+            None => Err(unknown3(vr)),
         }
     }
 
     /// [`Self::get3`] for `fmi3Set*` in `state` of `interface`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn get_settable3(
         &self,
         vr: u32,
         interface: Interface,
         state: State,
     ) -> Result<&'static Variable, String> {
-        match self.fmi3.get(vr as usize) {
-            Some(Some(e)) if e.settable[interface as usize] & 1 << state as u32 != 0 => Ok(e.var),
-            Some(Some(e)) => Err(not_settable3(e.var, interface, state)),
-            _ => Err(format!("unknown value reference {vr}")),
+        let Some((base, v)) = self.split3(vr) else {
+            return Err(unknown3(vr));
+        };
+        match self.entry(base, v) {
+            Some(e) if e.settable[interface as usize] & 1 << state as u32 != 0 => Ok(e.var),
+            Some(e) => Err(not_settable3(e.var, interface, state)),
+            None => Err(unknown3(vr)),
         }
     }
 
@@ -182,6 +200,13 @@ fn not_settable(var: &Variable, interface: Interface, state: State) -> String {
     check_settable(var, interface, state)
         .err()
         .unwrap_or_default()
+}
+
+/// The message for an FMI 3.0 value reference that names no variable.
+#[cold]
+#[inline(never)]
+fn unknown3(vr: u32) -> String {
+    format!("unknown value reference {vr}")
 }
 
 /// [`not_settable`] with the state named as FMI 3.0 names it.

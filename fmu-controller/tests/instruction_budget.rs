@@ -2,7 +2,9 @@
 //! (repeatable to a few instructions, unlike time on a shared machine), for the native
 //! co-simulation engine (`native_master`: `cosim` on the built shared objects):
 //!
-//! - the closed loop (plant + IFSM controller, every FMI call of a step);
+//! - the closed loop (plant + IFSM controller, every FMI call of a step), through the FMI
+//!   2.0 functions (the engine) and through the FMI 3.0 ones of the same shared objects
+//!   (`native_master::fmi3`, the same calls);
 //! - the plant alone in free vibration with link B1 bent.
 //!
 //! Each scenario runs this test binary itself under callgrind twice, for N and 3N steps
@@ -26,8 +28,8 @@ const PLANT_BUDGET: u64 = 35_000;
 /// The shorter of the two runs, in steps (the longer has 3N).
 const N: usize = 500;
 
-/// Tells `callgrind_child` which scenario to run and for how many steps: `closed:N` or
-/// `plant:N`.
+/// Tells `callgrind_child` which scenario to run and for how many steps: `closed:N`,
+/// `closed3:N` or `plant:N`.
 const CHILD: &str = "INSTRUCTION_BUDGET_CHILD";
 
 /// Instructions callgrind counts for `scenario` over `steps` steps.
@@ -69,6 +71,13 @@ fn closed_loop_step_is_within_its_instruction_budget() {
 }
 
 #[test]
+fn fmi3_closed_loop_step_is_within_its_instruction_budget() {
+    let n = per_step("closed3");
+    println!("closed loop, FMI 3.0: {n} instructions per 1 ms step (budget {CLOSED_LOOP_BUDGET})");
+    assert!(n <= CLOSED_LOOP_BUDGET, "{n} > {CLOSED_LOOP_BUDGET}");
+}
+
+#[test]
 fn plant_step_is_within_its_instruction_budget() {
     let n = per_step("plant");
     println!("plant alone: {n} instructions per 1 ms step (budget {PLANT_BUDGET})");
@@ -86,6 +95,10 @@ fn callgrind_child() {
         "closed" => {
             let mut l = closed_loop(None);
             (0..steps).for_each(|_| l.step(STEP).unwrap());
+        }
+        "closed3" => {
+            let mut l = native_master::fmi3::Loop::new();
+            (0..steps).for_each(|_| l.step());
         }
         "plant" => free_vibration(steps),
         _ => panic!("unknown scenario {scenario}"),

@@ -23,7 +23,7 @@ use super::state_machine::Function as F;
 use super::values::{Boolean, Float64, Int32, Int64};
 use crate::abi::{self as a, c_str, call, out, slice, slice_mut};
 use crate::instance::lifecycle::{InstantiateArgs, Resources, instantiate as new_instance};
-use crate::instance::{Fault, Instance, Outcome};
+use crate::instance::{Fault, Instance};
 use crate::logging::Logger;
 use crate::model::{Experiment, Interface, Model};
 use crate::state_machine::Version;
@@ -245,16 +245,20 @@ pub unsafe fn reset<M: Model>(instance: fmi3Instance) -> fmi3Status {
     unsafe { call::<M>(instance, F::Reset, Instance::reset) }
 }
 
-/// `nValues` of a `Get`/`Set` call: the number of value references, as all variables
-/// are scalars.
-fn scalars(n_value_references: usize, n_values: usize) -> Outcome {
-    match n_values == n_value_references {
-        true => Ok(()),
-        false => Err(Fault::error(format!(
-            "nValues = {n_values}, but the {n_value_references} variables are scalars (nValues \
-                must be {n_value_references})"
-        ))),
-    }
+/// A `Get`/`Set` call whose `nValues` is not its number of value references: all
+/// variables are scalars, so they must be equal.
+#[cold]
+#[inline(never)]
+unsafe fn not_scalars<M: Model>(
+    instance: fmi3Instance,
+    f: F,
+    nvr: usize,
+    n_values: usize,
+) -> fmi3Status {
+    let message = format!(
+        "nValues = {n_values}, but the {nvr} variables are scalars (nValues must be {nvr})"
+    );
+    unsafe { call::<M>(instance, f, |_| Err(Fault::error(message))) }
 }
 
 /// Emits `fmi3Get<Type>` / `fmi3Set<Type>` for the types of the table's variables.
@@ -268,8 +272,8 @@ macro_rules! get_set {
             values: *mut $c,
             n_values: usize,
         ) -> fmi3Status {
-            if let Err(f) = scalars(nvr, n_values) {
-                return unsafe { call::<M>(instance, F::$fget, |_| Err(f)) };
+            if n_values != nvr {
+                return unsafe { not_scalars::<M>(instance, F::$fget, nvr, n_values) };
             }
             unsafe { a::get::<M, $ty>(instance, F::$fget, vr, nvr, values.cast()) }
         }
@@ -282,8 +286,8 @@ macro_rules! get_set {
             values: *const $c,
             n_values: usize,
         ) -> fmi3Status {
-            if let Err(f) = scalars(nvr, n_values) {
-                return unsafe { call::<M>(instance, F::$fset, |_| Err(f)) };
+            if n_values != nvr {
+                return unsafe { not_scalars::<M>(instance, F::$fset, nvr, n_values) };
             }
             unsafe { a::set::<M, $ty>(instance, F::$fset, vr, nvr, values.cast()) }
         }

@@ -24,22 +24,26 @@ pub(crate) fn type_name(kind: &Kind) -> &'static str {
     }
 }
 
-/// The variable `vr` names if it is of the function family `family` (`is` tells).
-fn of_type(
-    var: Result<&'static Variable, String>,
-    family: &str,
-    is: fn(&Kind) -> bool,
-) -> Result<&'static Variable, String> {
+/// The variable `var` if it is of the function family `F`, else a message naming it.
+#[inline(always)]
+fn of_type<F: Family>(var: Result<&'static Variable, String>) -> Result<&'static Variable, String> {
     let var = var?;
-    match is(&var.kind) {
+    match F::is(&var.kind) {
         true => Ok(var),
-        false => Err(format!(
-            "`{}` (value reference {}) is {}, not {family}",
-            var.name,
-            var.vr,
-            type_name(&var.kind)
-        )),
+        false => Err(wrong_type(var, F::NAME)),
     }
+}
+
+/// The message for a variable used with the functions of another type.
+#[cold]
+#[inline(never)]
+fn wrong_type(var: &Variable, family: &str) -> String {
+    format!(
+        "`{}` (value reference {}) is {}, not {family}",
+        var.name,
+        var.vr,
+        type_name(&var.kind)
+    )
 }
 
 /// The FMI 3.0 part of a type: its family name and which table kinds it accesses.
@@ -62,8 +66,7 @@ macro_rules! fmi3_lookup {
                     )),
                 };
             }
-            of_type(vars.get3(vr), <Self as Family>::NAME, <Self as Family>::is)
-                .map(Found::Variable)
+            of_type::<Self>(vars.get3(vr)).map(Found::Variable)
         }
         #[inline]
         fn find_settable(
@@ -79,12 +82,12 @@ macro_rules! fmi3_lookup {
                         .into(),
                 );
             }
-            let var = vars.get_settable3(vr, interface, state);
-            of_type(var, <Self as Family>::NAME, <Self as Family>::is)
+            of_type::<Self>(vars.get_settable3(vr, interface, state))
         }
+        /// A value reference [`Self::find_settable`] accepted: in the type's range.
         #[inline]
         fn table_vr(vars: &VariableIndex, vr: u32) -> u32 {
-            vars.get3(vr).map_or(vr, |v| v.vr)
+            vars.split3(vr).map_or(vr, |(_, v)| v)
         }
     };
 }

@@ -6,21 +6,26 @@
 
 #![allow(dead_code)] // each includer uses its part
 
+pub mod fmi3;
+
 use cosim::{Experiment, Fmu, RunSpec, System, Value};
 use model_description::ModelInfo;
 
 /// The communication step of the paper's scenario [s].
 pub const STEP: f64 = 1e-3;
 
-/// The member `name` from `target/<profile>/lib<library>.so`, next to the executable's
-/// `deps/`, described by its table.
-fn member(name: &str, library: &str, info: &ModelInfo) -> (String, Fmu) {
+/// `target/<profile>/lib<library>.so`, next to the executable's `deps/`.
+fn library_path(library: &str) -> std::path::PathBuf {
     let exe = std::env::current_exe().expect("executable path");
-    let path = exe
-        .parent()
+    exe.parent()
         .and_then(|d| d.parent())
         .expect("target/<profile>")
-        .join(format!("lib{library}.so"));
+        .join(format!("lib{library}.so"))
+}
+
+/// The member `name` from [`library_path`], described by its table.
+fn member(name: &str, library: &str, info: &ModelInfo) -> (String, Fmu) {
+    let path = library_path(library);
     let fmu = Fmu::from_table(&path, info).unwrap_or_else(|e| {
         panic!(
             "{e}: build it first with `cargo build --release --lib -p fmu-plant -p fmu-controller`"
