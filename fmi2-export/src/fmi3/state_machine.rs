@@ -9,6 +9,9 @@
 //! remain). Configuration, Reconfiguration, Clock Activation and Intermediate Update
 //! Mode are never entered: there are no structural parameters, clocks or intermediate
 //! updates, so the functions that lead there answer `fmi3Error`.
+//!
+//! `fmi_conformance::fmi3::standard` transcribes the same text independently; the
+//! conformance matrix of the FMU crates checks this table against it, cell by cell.
 
 use crate::model::Interface;
 use crate::state_machine::{State, mask};
@@ -114,8 +117,9 @@ const fn allowed_states(f: Function) -> (u16, u16) {
     use Function as F;
     const ANY_CS: u16 = mask(&[Inst, Init, Step, Stopped, Term, Err]);
     const ANY_ME: u16 = mask(&[Inst, Init, Event, Cont, Term, Err]);
-    const GET_CS: u16 = mask(&[Init, Step, Stopped, Term, Err]);
-    const GET_ME: u16 = mask(&[Init, Event, Cont, Term, Err]);
+    // Partial derivatives and the model equations: from Initialization Mode on.
+    const EVAL_CS: u16 = mask(&[Init, Step, Stopped, Term, Err]);
+    const EVAL_ME: u16 = mask(&[Init, Event, Cont, Term, Err]);
     const SET_CS: u16 = mask(&[Inst, Init, Step]);
     const SET_ME: u16 = mask(&[Inst, Init, Event]);
     match f {
@@ -135,6 +139,7 @@ const fn allowed_states(f: Function) -> (u16, u16) {
         // CS enters Event Mode only with hasEventMode="true".
         F::EnterEventMode => (0, mask(&[Cont])),
         F::Terminate => (mask(&[Step, Stopped]), mask(&[Event, Cont])),
+        // Instantiated too: "Get variable start values" (the table of section 2.3.2).
         F::GetFloat32
         | F::GetFloat64
         | F::GetInt8
@@ -147,14 +152,8 @@ const fn allowed_states(f: Function) -> (u16, u16) {
         | F::GetUInt64
         | F::GetBoolean
         | F::GetString
-        | F::GetBinary
-        | F::GetClock
-        | F::GetIntervalDecimal
-        | F::GetIntervalFraction
-        | F::GetShiftDecimal
-        | F::GetShiftFraction
-        | F::GetDirectionalDerivative
-        | F::GetAdjointDerivative => (GET_CS, GET_ME),
+        | F::GetBinary => (ANY_CS, ANY_ME),
+        F::GetDirectionalDerivative | F::GetAdjointDerivative => (EVAL_CS, EVAL_ME),
         // Continuous inputs may also be set in Continuous-Time Mode.
         F::SetFloat32 | F::SetFloat64 => (SET_CS, mask(&[Inst, Init, Event, Cont])),
         F::SetInt8
@@ -167,25 +166,34 @@ const fn allowed_states(f: Function) -> (u16, u16) {
         | F::SetUInt64
         | F::SetBoolean
         | F::SetString
-        | F::SetBinary
-        | F::SetClock
+        | F::SetBinary => (SET_CS, SET_ME),
+        // Clocks (the table of Clock types, section 2.2.8.2): set and read in Event Mode,
+        // their intervals in Initialization and Event Mode, their shifts in
+        // Initialization Mode only. Co-Simulation without Event Mode keeps the latter.
+        F::GetClock | F::SetClock => (0, mask(&[Event])),
+        F::GetIntervalDecimal
+        | F::GetIntervalFraction
         | F::SetIntervalDecimal
-        | F::SetIntervalFraction
-        | F::SetShiftDecimal
-        | F::SetShiftFraction => (SET_CS, SET_ME),
+        | F::SetIntervalFraction => (mask(&[Init]), mask(&[Init, Event])),
+        F::GetShiftDecimal | F::GetShiftFraction | F::SetShiftDecimal | F::SetShiftFraction => {
+            (mask(&[Init]), mask(&[Init]))
+        }
         F::EnterConfigurationMode => (mask(&[Inst, Step]), mask(&[Inst, Event])),
         // Only in Configuration or Reconfiguration Mode, never entered.
         F::ExitConfigurationMode => (0, 0),
-        F::EvaluateDiscreteStates => (mask(&[Step]), mask(&[Event, Cont])),
+        // Event Mode only (section 2.3.5), which CS without hasEventMode never enters.
+        F::EvaluateDiscreteStates => (0, mask(&[Event])),
         // Model Exchange.
         F::UpdateDiscreteStates | F::EnterContinuousTimeMode => (0, mask(&[Event])),
-        F::CompletedIntegratorStep | F::SetContinuousStates => (0, mask(&[Cont])),
-        F::SetTime => (0, mask(&[Event, Cont])),
-        F::GetContinuousStateDerivatives | F::GetEventIndicators | F::GetContinuousStates => {
-            (0, GET_ME)
-        }
-        F::GetNominalsOfContinuousStates => (0, mask(&[Inst, Init, Event, Cont, Term, Err])),
-        F::GetNumberOfEventIndicators | F::GetNumberOfContinuousStates => (0, ANY_ME),
+        // Event Mode's time is fixed when it is entered: fmi3SetTime is a call of
+        // Continuous-Time Mode only (section 3.2.1).
+        F::CompletedIntegratorStep | F::SetContinuousStates | F::SetTime => (0, mask(&[Cont])),
+        F::GetContinuousStateDerivatives
+        | F::GetEventIndicators
+        | F::GetContinuousStates
+        | F::GetNominalsOfContinuousStates => (0, EVAL_ME),
+        // Where a structural parameter may just have changed them (sections 2.3.2, 2.3.5).
+        F::GetNumberOfEventIndicators | F::GetNumberOfContinuousStates => (0, mask(&[Inst, Event])),
         // Co-Simulation. Step Mode is entered from Event Mode only with hasEventMode.
         F::EnterStepMode => (0, 0),
         F::GetOutputDerivatives => (mask(&[Step, Stopped, Term, Err]), 0),
