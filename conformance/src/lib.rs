@@ -11,3 +11,4 @@
 #![allow(missing_docs, clippy::missing_safety_doc)] // a test kit: the items are its checks
 
 pub mod fmi2;
+pub mod fmi3;

@@ -278,7 +278,7 @@ fn exports_exactly_the_fmi2_and_fmi3_functions() {
         .collect();
     names.sort();
     let mut expected = common::FUNCTIONS.to_vec();
-    expected.extend(common::FUNCTIONS3);
+    expected.extend(fmi_conformance::fmi3::FUNCTIONS3);
     expected.sort();
     assert_eq!(names, expected);
 }
