@@ -1,4 +1,4 @@
-//! FMI 2.0 conformance of the IfsmController shared object (`target/<profile>/
+//! FMI 2.0 and FMI 3.0 conformance of the IfsmController shared object (`target/<profile>/
 //! libfmu_controller.so`, which `cargo test -p fmu-controller` builds): every function in
 //! every reachable Co-Simulation state against the standard's table, recovery from
 //! errors, panic safety (with the `fault-injection` build in `target/fault-injection`),
@@ -29,3 +29,6 @@ fn spec() -> &'static Spec {
 }
 
 conformance_tests!(spec);
+// The same checks through the fmi3* functions of the same shared object (test names end
+// in 3).
+fmi_conformance::conformance3_tests!(spec);

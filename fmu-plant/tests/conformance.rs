@@ -1,4 +1,4 @@
-//! FMI 2.0 conformance of the FlexibleSpaceRobot shared object (`target/<profile>/
+//! FMI 2.0 and FMI 3.0 conformance of the FlexibleSpaceRobot shared object (`target/<profile>/
 //! libfmu_plant.so`, which `cargo test -p fmu-plant` builds): every function in every
 //! reachable state of CS and ME against the standard's tables, recovery from errors,
 //! panic safety (with the `fault-injection` build in `target/fault-injection`), and
@@ -28,3 +28,6 @@ fn spec() -> &'static Spec {
 }
 
 conformance_tests!(spec);
+// The same checks through the fmi3* functions of the same shared object (test names end
+// in 3).
+fmi_conformance::conformance3_tests!(spec);
