@@ -117,23 +117,26 @@ def test_t_fixed_at_the_defaults_the_paper_gains_and_with_beta2_3(master):
         assert abs(r["T_fixed"][0] - expected) <= 5e-5, (gains, r["T_fixed"][0])
 
 
+SET, INIT = "fmi2Set", "fmi2ExitInitializationMode"
+# (values, the variable named, where it fails): a value out of its row's bounds is refused
+# when it is set; what only the combination of values rules out, at initialisation.
 BAD = [
-    ({"exp_m1": 5, "exp_n1": 7}, "exp_m1"),  # m1 <= n1: the exponent a1 = m1/n1 must exceed 1
-    ({"exp_p1": 8}, "exp_p1"),  # even
-    ({"gamma1": -1.0}, "gamma1"),
-    ({"kc1": 0.0}, "kc1"),
-    ({"qs_e": float("nan")}, "qs_e"),  # already rejected by fmi2SetReal
-    ({"nominal_k_b": 0.0}, "nominal_k_b"),
-    ({"e_floor": 0.0}, "e_floor"),  # must be > 0: it bounds |e_r|^(a2-1) in Eq. (38)
-    ({"tau_max_m1": -1.0}, "tau_max_m1"),  # 0 is off, a negative limit is meaningless
+    ({"exp_m1": 5, "exp_n1": 7}, "exp_m1", INIT),  # m1 <= n1: a1 = m1/n1 must exceed 1
+    ({"exp_p1": 8}, "exp_p1", SET),  # even
+    ({"gamma1": -1.0}, "gamma1", SET),
+    ({"kc1": 0.0}, "kc1", SET),
+    ({"qs_e": float("nan")}, "qs_e", SET),
+    ({"nominal_k_b": 0.0}, "nominal_k_b", SET),
+    ({"e_floor": 0.0}, "e_floor", SET),  # must be > 0: it bounds |e_r|^(a2-1) in Eq. (38)
+    ({"tau_max_m1": -1.0}, "tau_max_m1", SET),  # 0 is off, a negative limit is meaningless
     # No weight on the link modes: their undamped oscillations are unobservable in Q_s, so
     # the virtual-force Riccati equation has no stabilising solution.
-    ({"qs_delta": 0.0, "qs_delta_dot": 0.0}, "virtual force"),
+    ({"qs_delta": 0.0, "qs_delta_dot": 0.0}, "virtual force", INIT),
 ]
 
 
-@pytest.mark.parametrize("values,name", BAD, ids=[b[1] for b in BAD])
-def test_bad_parameter_is_an_error_at_initialisation_naming_it(controller_fmu, capsys, values, name):
+@pytest.mark.parametrize("values,name,where", BAD, ids=[b[1] for b in BAD])
+def test_bad_parameter_is_an_error_naming_it(controller_fmu, capsys, values, name, where):
     s, v = instantiate(controller_fmu)
     s.setupExperiment(startTime=0.0)
     failed = None
@@ -141,24 +144,27 @@ def test_bad_parameter_is_an_error_at_initialisation_naming_it(controller_fmu, c
         for k, x in values.items():
             set_value(s, v[k], x)
         s.enterInitializationMode()
-        failed = "fmi2ExitInitializationMode"
+        failed = INIT
         s.exitInitializationMode()
         failed = None
     except FMICallException as e:
         assert e.status == 3, e  # fmi2Error
         failed = e.function
-    assert failed in ("fmi2ExitInitializationMode", "fmi2SetReal"), failed
-    assert failed == "fmi2ExitInitializationMode" or name == "qs_e"
-    assert name in capsys.readouterr().out
+    assert failed is not None and failed.startswith(where), (failed, where)
+    out = capsys.readouterr().out
+    assert name in out
+    if where == SET and name != "qs_e":
+        assert "is out of bounds for" in out and "it must be" in out, out
     s.freeInstance()
 
 
-@pytest.mark.parametrize("values,name", BAD[:3], ids=[b[1] for b in BAD[:3]])
-def test_master_reports_a_bad_parameter_as_an_outcome(master, values, name):
+@pytest.mark.parametrize("values,name,where", BAD[:3], ids=[b[1] for b in BAD[:3]])
+def test_master_reports_a_bad_parameter_as_an_outcome(master, values, name, where):
     r = master.run(stop_time=1.0, step=1e-3, start_values={"controller": values}, record=["q0"])
     assert r.outcome.status == "error" and r.outcome.fmu == "controller"
     assert r.outcome.variable == name, r.outcome
-    assert "initialization" in r.outcome.message and r.outcome.log
+    phase = "initialization" if where == INIT else "setup"
+    assert phase in r.outcome.message and r.outcome.log, r.outcome
     assert r.steps == 0 and len(r.time) == 0
 
 

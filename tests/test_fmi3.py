@@ -53,8 +53,11 @@ def test_the_interface_is_the_fmi2_one(pairs, role):
     for name, v in old.items():
         w = new[name]
         assert w.type == TYPES[v.type], name
-        for attr in ("causality", "variability", "initial", "start", "unit", "description"):
+        for attr in ("causality", "variability", "initial", "start", "min", "max", "description"):
             assert str(getattr(w, attr)) == str(getattr(v, attr)), (name, attr)
+        # FMI 3.0: the unit is the declared type's (a Float64Type named after it).
+        unit = w.declaredType.unit if w.type == "Float64" and w.declaredType else None
+        assert unit == v.unit, name
     vrs = [v.valueReference for v in variables(pairs["3.0"][role]).values()]
     assert len(set(vrs)) == len(vrs), "FMI 3.0 value references are unique"
 

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2Terminated
 from fmpy.validation import validate_fmu
@@ -174,16 +175,33 @@ def test_non_finite_input_is_an_error(plant_fmu, capsys, name, value):
     assert name in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("name,value", [("k_b", -1.0), ("EI2", 0.0), ("rtol", -1e-6), ("rk4_step", 0.0)])
-def test_invalid_parameter_fails_initialisation_naming_it(plant_fmu, capsys, name, value):
+@pytest.mark.parametrize(
+    "name,value,bound",
+    [("k_b", -1.0, "> 0"), ("EI2", 0.0, "> 0"), ("rtol", -1e-6, ">= 1e-14"), ("rk4_step", 0.0, "> 0")],
+)
+def test_a_parameter_out_of_its_bounds_is_refused_naming_it(plant_fmu, capsys, name, value, bound):
+    """The bounds are declared in the variable's row (and the XML's min): fmi2SetReal
+    refuses the value, naming the variable and the bound."""
     s = Slave(plant_fmu)
     s.fmu.setupExperiment(startTime=0.0)
-    s.set({name: value})
+    with pytest.raises(FMICallException) as e:
+        s.set({name: value})
+    assert e.value.status == 3
+    assert f"out of bounds for `{name}`: it must be {bound}" in capsys.readouterr().out
+    declared = {v.name: v for v in read_model_description(plant_fmu).modelVariables}[name]
+    assert declared.min is not None and float(declared.min) > value
+
+
+def test_the_tolerance_of_setup_experiment_is_checked_at_initialisation(plant_fmu, capsys):
+    """fmi2SetupExperiment's tolerance overrides rtol: below the integrator's least rtol it
+    fails fmi2ExitInitializationMode, naming it."""
+    s = Slave(plant_fmu)
+    s.fmu.setupExperiment(tolerance=1e-16, startTime=0.0)
     s.fmu.enterInitializationMode()
     with pytest.raises(FMICallException) as e:
         s.fmu.exitInitializationMode()
     assert e.value.status == 3
-    assert name in capsys.readouterr().out
+    assert "rtol (or fmi2SetupExperiment's tolerance)" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("t,h", [(0.0, 0.0), (0.0, -1e-3), (0.0, float("nan")), (0.5, 1e-3), (float("nan"), 1e-3)])

@@ -21,7 +21,6 @@ use crate::decomposition::slow_subsystem;
 use crate::gains::{ControllerError, ControllerGains};
 use crate::hold;
 use crate::lqr_design::{DesignConfiguration, LqrGains, design, diag};
-use crate::sliding_mode::{GainError, positive};
 use crate::trajectory::Desired;
 use flexrobot::Robot;
 use flexrobot::state::{DELTA, N_DOF, Q0, QB, State, joint_deflection, split};
@@ -97,7 +96,7 @@ pub struct Controller {
 pub type Hybrid = SVector<f64, 6>;
 
 impl Controller {
-    /// Validates the gains and designs both LQR gains on the nominal model at the design
+    /// Checks the relations between the fixed-time gains and designs both LQR gains on the nominal model at the design
     /// configuration (`lqr_design`; the gains are then constant). The measured state
     /// enters only through [`Controller::initial_hybrid`] and [`Controller::command`].
     pub fn new(
@@ -106,59 +105,9 @@ impl Controller {
         gains: ControllerGains,
         configuration: &DesignConfiguration,
     ) -> Result<Self, ControllerError> {
+        // Each gain's own bounds (> 0, >= 0, odd, ...) are the FMU rows' (checked when
+        // they are set); here only the relations between gains the paper requires.
         gains.fixed_time.validate()?;
-        gains.sliding.validate()?;
-        for (name, v) in [("kc1", gains.kc[0]), ("kc2", gains.kc[1])] {
-            positive(name, v)?;
-        }
-        for (i, name) in ["k1_0", "k1_1", "k1_2"].iter().enumerate() {
-            positive(name, gains.k1[i])?;
-        }
-        for (i, name) in ["k2_0", "k2_1", "k2_2"].iter().enumerate() {
-            positive(name, gains.k2[i])?;
-        }
-        for (v, name) in gains
-            .qs
-            .iter()
-            .zip(["qs_delta", "qs_e", "qs_delta_dot", "qs_e_dot"])
-            .chain(
-                gains
-                    .qf
-                    .iter()
-                    .zip(["qf_qb", "qf_qb_dot", "qf_sigma", "qf_sigma_dot"]),
-            )
-        {
-            if !(v.is_finite() && *v >= 0.0) {
-                return Err(GainError {
-                    name,
-                    reason: format!("{v} must be finite and >= 0"),
-                }
-                .into());
-            }
-        }
-        positive("rs", gains.rs)?;
-        positive("rf", gains.rf)?;
-        let kappa = gains.elastic_compensation;
-        if !(0.0..=1.0).contains(&kappa) {
-            return Err(GainError {
-                name: "elastic_compensation",
-                reason: format!("{kappa} must be in [0, 1]"),
-            }
-            .into());
-        }
-        let limits = gains
-            .tau_max
-            .iter()
-            .zip(["tau_max0", "tau_max_m1", "tau_max_m2"]);
-        for (v, name) in limits.chain([(&gains.reanchor, "reanchor")]) {
-            if !(v.is_finite() && *v >= 0.0) {
-                return Err(GainError {
-                    name,
-                    reason: format!("{v} must be finite and >= 0 (0: off)"),
-                }
-                .into());
-            }
-        }
         let LqrGains { ks, kf } = design(&nominal, &gains, configuration)?;
         let (kc, k1, k2) = (diag(gains.kc), diag(gains.k1), diag(gains.k2));
         let (x, _) = split(&configuration.state());

@@ -53,19 +53,6 @@ impl DesignConfiguration {
         y[QM + 1] = self.q[2];
         y
     }
-
-    /// Checks every angle is finite (named as the FMU's `design_q0 … design_q2`).
-    pub fn validate(&self) -> Result<(), crate::sliding_mode::GainError> {
-        for (name, v) in ["design_q0", "design_q1", "design_q2"].iter().zip(self.q) {
-            if !v.is_finite() {
-                return Err(crate::sliding_mode::GainError {
-                    name,
-                    reason: format!("{v} must be finite"),
-                });
-            }
-        }
-        Ok(())
-    }
 }
 
 /// One LQR design problem: minimise ∫ xᵀQx + uᵀRu for ẋ = Ax + Bu.
@@ -145,7 +132,6 @@ pub fn design(
     gains: &ControllerGains,
     configuration: &DesignConfiguration,
 ) -> Result<LqrGains, ControllerError> {
-    configuration.validate()?;
     let [slow, fast] = lqr_problems(nominal, gains, configuration)?;
     let solve = |p: &LqrProblem| {
         numerics::care::lqr_gain(&p.a, &p.b, &p.q, &p.r).map_err(|error| ControllerError::Lqr {
@@ -171,13 +157,5 @@ mod tests {
             DesignConfiguration::of_state(&initial_state()),
             DesignConfiguration::default()
         );
-    }
-
-    #[test]
-    fn a_non_finite_angle_is_named() {
-        let c = DesignConfiguration {
-            q: [0.5, f64::NAN, 0.9],
-        };
-        assert_eq!(c.validate().unwrap_err().name, "design_q1");
     }
 }

@@ -34,15 +34,6 @@ fn gain_error(name: &'static str, reason: impl Into<String>) -> GainError {
     }
 }
 
-/// Checks a gain is finite and > 0.
-pub fn positive(name: &'static str, v: f64) -> Result<f64, GainError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(gain_error(name, format!("{v} must be finite and > 0")))
-    }
-}
-
 /// The exponents of the fixed-time laws as ratios of positive odd integers.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OddRatio {
@@ -74,17 +65,6 @@ impl std::ops::IndexMut<usize> for OddRatio {
 impl OddRatio {
     fn value(self) -> f64 {
         f64::from(self.num) / f64::from(self.den)
-    }
-    fn check(self, num: &'static str, den: &'static str) -> Result<f64, GainError> {
-        for (name, v) in [(num, self.num), (den, self.den)] {
-            if v <= 0 || v % 2 == 0 {
-                return Err(gain_error(
-                    name,
-                    format!("{v} must be a positive odd integer"),
-                ));
-            }
-        }
-        Ok(self.value())
     }
 }
 
@@ -132,21 +112,11 @@ impl Default for FixedTimeGains {
 }
 
 impl FixedTimeGains {
-    /// Checks the paper's conditions (Sec. 4.1): positive gains, positive odd integers,
-    /// m1 > n1, p1 < q1 < 2 p1, m2 > n2, p2 < q2; e_floor > 0.
+    /// Checks the paper's conditions between the gains (Sec. 4.1): m1 > n1,
+    /// p1 < q1 < 2 p1, m2 > n2, p2 < q2. Each gain's own bounds (positive, odd integers,
+    /// e_floor > 0) are declared in the FMU's rows, which are checked when they are set.
     pub fn validate(&self) -> Result<(), GainError> {
-        for (name, v) in [
-            ("gamma1", self.gamma1),
-            ("beta1", self.beta1),
-            ("gamma2", self.gamma2),
-            ("beta2", self.beta2),
-        ] {
-            positive(name, v)?;
-        }
-        let a1 = self.a1.check("exp_m1", "exp_n1")?;
-        let a2 = self.a2.check("exp_p1", "exp_q1")?;
-        let a3 = self.a3.check("exp_m2", "exp_n2")?;
-        let a4 = self.a4.check("exp_p2", "exp_q2")?;
+        let [a1, a2, a3, a4] = [self.a1, self.a2, self.a3, self.a4].map(OddRatio::value);
         if a1 <= 1.0 {
             return Err(gain_error(
                 "exp_m1",
@@ -177,8 +147,6 @@ impl FixedTimeGains {
                 ),
             ));
         }
-        // e_floor = 0 would leave |e|^(a2 − 1) ė unbounded at e = 0 (a2 < 1).
-        positive("e_floor", self.e_floor)?;
         Ok(())
     }
 
@@ -238,19 +206,6 @@ pub struct SlidingGains {
 }
 
 impl SlidingGains {
-    /// Checks λ, ε > 0 and φ ≥ 0.
-    pub fn validate(&self) -> Result<(), GainError> {
-        positive("lambda", self.lambda)?;
-        positive("epsilon", self.epsilon)?;
-        if !(self.boundary_layer.is_finite() && self.boundary_layer >= 0.0) {
-            return Err(gain_error(
-                "boundary_layer",
-                format!("{} must be finite and >= 0", self.boundary_layer),
-            ));
-        }
-        Ok(())
-    }
-
     /// s = ė + λ e.
     pub fn sliding(&self, e: &Vector3<f64>, e_dot: &Vector3<f64>) -> Vector3<f64> {
         e_dot + e * self.lambda
@@ -310,37 +265,37 @@ mod tests {
     }
 
     #[test]
-    fn invalid_gains_are_named() {
+    fn violated_relations_are_named() {
         let g = FixedTimeGains::default();
         let bad = |g: FixedTimeGains| g.validate().unwrap_err().name;
+        let ratio = |num, den| OddRatio { num, den };
         assert_eq!(
             bad(FixedTimeGains {
-                a1: OddRatio { num: 5, den: 7 },
+                a1: ratio(5, 7),
                 ..g
             }),
             "exp_m1"
         );
         assert_eq!(
             bad(FixedTimeGains {
-                a2: OddRatio { num: 8, den: 9 },
-                ..g
-            }),
-            "exp_p1"
-        );
-        assert_eq!(
-            bad(FixedTimeGains {
-                a2: OddRatio { num: 3, den: 7 },
+                a2: ratio(3, 7),
                 ..g
             }),
             "exp_q1"
         );
-        assert_eq!(bad(FixedTimeGains { gamma2: -1.0, ..g }), "gamma2");
         assert_eq!(
             bad(FixedTimeGains {
-                e_floor: f64::NAN,
+                a3: ratio(3, 5),
                 ..g
             }),
-            "e_floor"
+            "exp_m2"
+        );
+        assert_eq!(
+            bad(FixedTimeGains {
+                a4: ratio(9, 7),
+                ..g
+            }),
+            "exp_q2"
         );
     }
 

@@ -54,14 +54,19 @@ impl Entry {
 impl VariableIndex {
     pub(crate) fn new(info: &ModelInfo) -> Self {
         let mut index = Self::of(info.variables);
-        let first = |base| {
-            let vrs = info.variables.iter().filter(|v| v.kind.base_type() == base);
-            vrs.map(|v| info.fmi3_vr(v) - v.vr).next()
+        // The offsets of ModelInfo::fmi3_vr: `time`, then each base type's block.
+        let count = |base| {
+            (info.variables.iter())
+                .filter(|v| v.kind.base_type() == base)
+                .count() as u32
         };
-        let after_reals = 1 + info.reals().count() as u32;
-        let integers = first(BaseType::Integer).unwrap_or(after_reals);
-        let booleans = first(BaseType::Boolean).unwrap_or(integers);
-        index.fmi3_offsets = [first(BaseType::Real).unwrap_or(1), integers, booleans];
+        let integers = 1 + count(BaseType::Real);
+        index.fmi3_offsets = [1, integers, integers + count(BaseType::Integer)];
+        debug_assert!(
+            info.variables
+                .iter()
+                .all(|v| { index.split3(info.fmi3_vr(v)) == Some((v.kind.base_type(), v.vr)) })
+        );
         index
     }
 

@@ -45,7 +45,7 @@ use std::ops::Range;
 use std::sync::OnceLock;
 
 use model_description::{
-    BaseType, Causality, DefaultExperiment, Dependencies, EnumerationType, Initial, Kind,
+    BaseType, Bounds, Causality, DefaultExperiment, Dependencies, EnumerationType, Initial, Kind,
     ModelInfo, ModelStructure, Unknown, Variability, Variable,
 };
 
@@ -142,6 +142,7 @@ pub struct Decl {
     description: &'static str,
     derivative_of: Option<&'static str>,
     depends: Depends,
+    bounds: Bounds,
 }
 
 impl Decl {
@@ -162,6 +163,7 @@ impl Decl {
             description,
             derivative_of: None,
             depends: Depends::Knowns,
+            bounds: Bounds::NONE,
         }
     }
 
@@ -264,6 +266,45 @@ impl Decl {
             depends: on,
             ..self
         }
+    }
+
+    /// The least value the variable accepts (FMI `min`): the layer refuses a smaller
+    /// one at `Set`, naming the variable, and both descriptions carry it.
+    pub fn min(self, min: f64) -> Self {
+        let bounds = Bounds {
+            min: Some(min),
+            ..self.bounds
+        };
+        Self { bounds, ..self }
+    }
+
+    /// The greatest value the variable accepts (FMI `max`), as [`Decl::min`].
+    pub fn max(self, max: f64) -> Self {
+        let bounds = Bounds {
+            max: Some(max),
+            ..self.bounds
+        };
+        Self { bounds, ..self }
+    }
+
+    /// A quantity that must be > 0 (`min` = [`Bounds::POSITIVE`]).
+    pub fn positive(self) -> Self {
+        self.min(Bounds::POSITIVE)
+    }
+
+    /// A quantity that must be >= 0.
+    pub fn non_negative(self) -> Self {
+        self.min(0.0)
+    }
+
+    /// An Integer that must be a positive odd number (the exponents of the fixed-time
+    /// laws): `min` 1 in the descriptions, oddness checked by the layer.
+    pub fn positive_odd(self) -> Self {
+        let bounds = Bounds {
+            odd: true,
+            ..self.bounds
+        };
+        Self { bounds, ..self }.min(1.0)
     }
 
     /// The variable's name.
@@ -559,6 +600,7 @@ impl<M: 'static> TableBuilder<M> {
                     initial: r.decl.initial,
                     description: r.decl.description,
                     kind,
+                    bounds: r.decl.bounds,
                 }
             })
             .collect()

@@ -163,15 +163,9 @@ impl IfsmController {
 
     /// [`Self::design`] without the cache: the two Riccati solves of `Controller::new`.
     fn design_uncached(&self) -> ModelResult<Controller> {
-        let nominal = Robot::new(Params::from_array(self.nominal)).map_err(|e| {
-            ModelError::error(format!(
-                "invalid nominal_{} = {}: it must be finite and > 0",
-                e.name, e.value
-            ))
-        })?;
-        self.design
-            .validate()
-            .map_err(|e| ModelError::error(e.to_string()))?;
+        // The rows keep every nominal_* parameter > 0, which is all Robot::new needs.
+        let nominal = Robot::new(Params::from_array(self.nominal))
+            .map_err(|e| ModelError::error(format!("the nominal model: {e}")))?;
         Controller::new(self.mode.into(), nominal, self.gains, &self.design)
             .map_err(|e| ModelError::error(e.to_string()))
     }
@@ -362,12 +356,6 @@ impl Model for IfsmController {
     fn exit_initialization(&mut self) -> ModelResult {
         self.cached = None;
         let c = self.design()?;
-        if !(self.sample_time.is_finite() && self.sample_time >= 0.0) {
-            return Err(ModelError::error(format!(
-                "invalid sample_time = {}: it must be finite and >= 0 (0: the host's step)",
-                self.sample_time
-            )));
-        }
         if self.sample_time > 0.0 {
             Self::check_step(&c, "sample_time", self.sample_time)?;
         }

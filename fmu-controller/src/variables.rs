@@ -116,7 +116,8 @@ fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
             "gamma1",
             "",
             "fixed-time sliding surface gain gamma1, Eq. (25)",
-        ),
+        )
+        .positive(),
         stored!(|c, _| c.gains.fixed_time.gamma1),
     );
     t.real(
@@ -124,7 +125,8 @@ fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
             "beta1",
             "",
             "fixed-time sliding surface gain beta1, Eq. (25)",
-        ),
+        )
+        .positive(),
         stored!(|c, _| c.gains.fixed_time.beta1),
     );
     t.real(
@@ -132,11 +134,12 @@ fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
             "gamma2",
             "",
             "fixed-time reaching-law gain gamma2, Eq. (26)",
-        ),
+        )
+        .positive(),
         stored!(|c, _| c.gains.fixed_time.gamma2),
     );
     t.real(
-        Decl::parameter("beta2", "", "fixed-time reaching-law gain beta2, Eq. (26)"),
+        Decl::parameter("beta2", "", "fixed-time reaching-law gain beta2, Eq. (26)").positive(),
         stored!(|c, _| c.gains.fixed_time.beta2),
     );
     t.real(
@@ -144,11 +147,12 @@ fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
             "e_floor",
             "rad",
             "lower bound on |e_r| in the singular term |e_r|^(a2-1) de_r/dt of Eq. (38)",
-        ),
+        )
+        .positive(),
         stored!(|c, _| c.gains.fixed_time.e_floor),
     );
     t.real(
-        Decl::parameter("lambda", "1/s", "ISM sliding surface s = de/dt + lambda e"),
+        Decl::parameter("lambda", "1/s", "ISM sliding surface s = de/dt + lambda e").positive(),
         stored!(|c, _| c.gains.sliding.lambda),
     );
     t.real(
@@ -156,7 +160,8 @@ fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
             "epsilon",
             "rad/s2",
             "ISM switching gain: d s/dt = -epsilon sat(s/boundary_layer)",
-        ),
+        )
+        .positive(),
         stored!(|c, _| c.gains.sliding.epsilon),
     );
     t.real(
@@ -164,7 +169,8 @@ fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
             "boundary_layer",
             "rad/s",
             "ISM boundary-layer width (0: the pure sgn of the paper)",
-        ),
+        )
+        .non_negative(),
         stored!(|c, _| c.gains.sliding.boundary_layer),
     );
 }
@@ -173,7 +179,7 @@ fn sliding_gains(t: &mut TableBuilder<IfsmController>) {
 fn trajectory_gains(t: &mut TableBuilder<IfsmController>) {
     let kc = "flexible compensation K_c = diag(kc1, kc2), Eq. (12)";
     t.reals(
-        ["kc1", "kc2"].map(|n| Decl::parameter(n, "", kc)),
+        ["kc1", "kc2"].map(|n| Decl::parameter(n, "", kc).positive()),
         stored!(|c, i| c.gains.kc[i]),
     );
     t.reals(
@@ -182,7 +188,7 @@ fn trajectory_gains(t: &mut TableBuilder<IfsmController>) {
             ("k1_1", "hybrid generator damping K1 (joint 1), Eq. (36)"),
             ("k1_2", "hybrid generator damping K1 (joint 2), Eq. (36)"),
         ]
-        .map(|(n, d)| Decl::parameter(n, "1/s", d)),
+        .map(|(n, d)| Decl::parameter(n, "1/s", d).positive()),
         stored!(|c, i| c.gains.k1[i]),
     );
     t.reals(
@@ -191,7 +197,7 @@ fn trajectory_gains(t: &mut TableBuilder<IfsmController>) {
             ("k2_1", "hybrid generator stiffness K2 (joint 1), Eq. (36)"),
             ("k2_2", "hybrid generator stiffness K2 (joint 2), Eq. (36)"),
         ]
-        .map(|(n, d)| Decl::parameter(n, "1/s2", d)),
+        .map(|(n, d)| Decl::parameter(n, "1/s2", d).positive()),
         stored!(|c, i| c.gains.k2[i]),
     );
 }
@@ -217,11 +223,11 @@ fn lqr_weights(t: &mut TableBuilder<IfsmController>) {
                 "virtual-force LQR weight Q_s on the error rates",
             ),
         ]
-        .map(|(n, d)| Decl::parameter(n, "", d)),
+        .map(|(n, d)| Decl::parameter(n, "", d).non_negative()),
         stored!(|c, i| c.gains.qs[i]),
     );
     t.real(
-        Decl::parameter("rs", "", "virtual-force LQR weight R_s = rs I"),
+        Decl::parameter("rs", "", "virtual-force LQR weight R_s = rs I").positive(),
         stored!(|c, _| c.gains.rs),
     );
     t.reals(
@@ -240,11 +246,11 @@ fn lqr_weights(t: &mut TableBuilder<IfsmController>) {
                 "fast LQR weight Q_f on the joint deflection rates",
             ),
         ]
-        .map(|(n, d)| Decl::parameter(n, "", d)),
+        .map(|(n, d)| Decl::parameter(n, "", d).non_negative()),
         stored!(|c, i| c.gains.qf[i]),
     );
     t.real(
-        Decl::parameter("rf", "", "fast LQR weight R_f = rf I"),
+        Decl::parameter("rf", "", "fast LQR weight R_f = rf I").positive(),
         stored!(|c, _| c.gains.rf),
     );
 }
@@ -253,15 +259,18 @@ fn lqr_weights(t: &mut TableBuilder<IfsmController>) {
 /// the configuration the LQR gains are designed at.
 fn limits_and_design(t: &mut TableBuilder<IfsmController>) {
     t.real(
-        Decl::parameter("elastic_compensation", "", ELASTIC_COMPENSATION),
+        Decl::parameter("elastic_compensation", "", ELASTIC_COMPENSATION)
+            .min(0.0)
+            .max(1.0),
         stored!(|c, _| c.gains.elastic_compensation),
     );
     t.real(
-        Decl::parameter("reanchor", "rad", REANCHOR),
+        Decl::parameter("reanchor", "rad", REANCHOR).non_negative(),
         stored!(|c, _| c.gains.reanchor),
     );
     t.reals(
-        ["tau_max0", "tau_max_m1", "tau_max_m2"].map(|n| Decl::parameter(n, "N.m", TAU_MAX)),
+        ["tau_max0", "tau_max_m1", "tau_max_m2"]
+            .map(|n| Decl::parameter(n, "N.m", TAU_MAX).non_negative()),
         stored!(|c, i| c.gains.tau_max[i]),
     );
     t.reals(
@@ -274,7 +283,8 @@ fn limits_and_design(t: &mut TableBuilder<IfsmController>) {
 /// `exp_*` because `q1`, `q2` are the joint angles): a1 = m1/n1, a2 = p1/q1, a3 = m2/n2,
 /// a4 = p2/q2.
 fn exponents(t: &mut TableBuilder<IfsmController>) {
-    let pair = |names: [&'static str; 2]| names.map(|n| Decl::parameter(n, "", EXPONENT));
+    let pair =
+        |names: [&'static str; 2]| names.map(|n| Decl::parameter(n, "", EXPONENT).positive_odd());
     t.integers(
         pair(["exp_m1", "exp_n1"]),
         stored!(|c, i| c.gains.fixed_time.a1[i]),
@@ -342,7 +352,7 @@ fn declare() -> Table<IfsmController> {
         Access::Computed(|c, i| Ok(c.z_now()[i])),
     );
     t.reals(
-        SPECS.map(|s| Decl::parameter(nominal_name(s.name), s.unit, s.description)),
+        SPECS.map(|s| Decl::parameter(nominal_name(s.name), s.unit, s.description).positive()),
         stored!(|c, i| c.nominal[i]),
     );
     gains(&mut t);
@@ -351,7 +361,7 @@ fn declare() -> Table<IfsmController> {
         Access::Computed(|c, _| c.t_fixed()),
     );
     t.real(
-        Decl::parameter("sample_time", "s", SAMPLE_TIME),
+        Decl::parameter("sample_time", "s", SAMPLE_TIME).non_negative(),
         stored!(|c, _| c.sample_time),
     );
     t.real(

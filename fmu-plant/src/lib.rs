@@ -131,12 +131,6 @@ impl Plant {
 
     /// The integrator the settings describe, naming the first invalid setting.
     fn stepper(&self) -> ModelResult<Integrator<N_STATES>> {
-        if !(self.rk4_step.is_finite() && self.rk4_step > 0.0) {
-            return Err(ModelError::error(format!(
-                "invalid rk4_step = {}: it must be finite and > 0",
-                self.rk4_step
-            )));
-        }
         let rtol = self.experiment_tolerance.unwrap_or(self.rtol);
         let tolerances = Tolerances::new(rtol, self.atol).map_err(|e| {
             let name = match e {

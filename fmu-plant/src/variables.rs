@@ -8,6 +8,7 @@ use flexrobot::state::{COORDINATES, N_DOF, joint_deflection};
 use fmi2_export::table::{Access, Decl, Depends, Table};
 use fmi2_export::{identity, stored, stored_enum};
 use model_description::{DefaultExperiment, ModelInfo};
+use numerics::integrate::Tolerances;
 use std::sync::OnceLock;
 
 /// Integrator defaults: relative and absolute tolerance, RK4 step (the paper's 0.01 s).
@@ -126,13 +127,19 @@ fn declare() -> Table<Plant> {
         stored!(|p, i| p.inputs[i]),
     );
     t.reals(
-        SPECS.map(|s| Decl::parameter(s.name, s.unit, s.description)),
+        SPECS.map(|s| Decl::parameter(s.name, s.unit, s.description).positive()),
         stored!(|p, i| p.params[i]),
     );
-    t.real(Decl::parameter("rtol", "", RTOL), stored!(|p, _| p.rtol));
-    t.real(Decl::parameter("atol", "", ATOL), stored!(|p, _| p.atol));
     t.real(
-        Decl::parameter("rk4_step", "s", RK4_STEP),
+        Decl::parameter("rtol", "", RTOL).min(Tolerances::MIN_RTOL),
+        stored!(|p, _| p.rtol),
+    );
+    t.real(
+        Decl::parameter("atol", "", ATOL).positive(),
+        stored!(|p, _| p.atol),
+    );
+    t.real(
+        Decl::parameter("rk4_step", "s", RK4_STEP).positive(),
         stored!(|p, _| p.rk4_step),
     );
     t.enumeration(

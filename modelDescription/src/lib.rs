@@ -10,6 +10,7 @@
 //! use model_description::*;
 //!
 //! static VARIABLES: &[Variable] = &[Variable {
+//!     bounds: Bounds::NONE,
 //!     name: "k",
 //!     vr: 0,
 //!     causality: Causality::Parameter,
@@ -100,7 +101,7 @@ pub const LOG_CATEGORIES: &[LogCategory] = &[
 ];
 
 /// Version of the GUID derivation; bump it to invalidate every GUID.
-const GUID_SCHEME: u64 = 1;
+const GUID_SCHEME: u64 = 2;
 
 /// The FMU's GUID, `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`: a 128-bit FNV-1a hash of
 /// everything in `info` (identity, every variable's attributes and start value,
@@ -129,6 +130,7 @@ pub fn guid(info: &ModelInfo) -> String {
             .feed(v.variability.as_str())
             .feed(v.description);
         h.opt(v.initial.map(Initial::as_str));
+        h.opt(v.bounds.min).opt(v.bounds.max).feed(v.bounds.odd);
         match v.kind {
             Kind::Real {
                 unit,

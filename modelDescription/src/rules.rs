@@ -212,6 +212,7 @@ mod tests {
     #[test]
     fn effective_initial_and_start() {
         let v = |causality, variability, initial| Variable {
+            bounds: crate::Bounds::NONE,
             name: "x",
             vr: 0,
             causality,

@@ -327,6 +327,12 @@ pub struct RealType {
     /// `unit`.
     #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
+    /// `min`.
+    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<f64>,
+    /// `max`.
+    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<f64>,
     /// `start`.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<f64>,
@@ -342,6 +348,12 @@ pub struct RealType {
 /// `<Integer>` attributes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct IntegerType {
+    /// `min`.
+    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<i32>,
+    /// `max`.
+    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<i32>,
     /// `start`.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<i32>,

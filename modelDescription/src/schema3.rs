@@ -193,6 +193,10 @@ pub enum Variable {
         /// The [`Float64Type`] of its unit.
         #[serde(rename = "@declaredType", skip_serializing_if = "Option::is_none")]
         declaredType: Option<String>,
+        #[serde(rename = "@min", skip_serializing_if = "Option::is_none")]
+        min: Option<f64>,
+        #[serde(rename = "@max", skip_serializing_if = "Option::is_none")]
+        max: Option<f64>,
         #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
         start: Option<f64>,
         /// The value reference of the state this is the derivative of.
@@ -203,6 +207,10 @@ pub enum Variable {
     Int32 {
         #[serde(flatten)]
         common: Common,
+        #[serde(rename = "@min", skip_serializing_if = "Option::is_none")]
+        min: Option<i32>,
+        #[serde(rename = "@max", skip_serializing_if = "Option::is_none")]
+        max: Option<i32>,
         #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
         start: Option<i32>,
     },

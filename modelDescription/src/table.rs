@@ -92,6 +92,73 @@ pub struct Variable {
     pub description: &'static str,
     /// Type and type attributes.
     pub kind: Kind,
+    /// The values it accepts beyond its type (Reals and Integers).
+    pub bounds: Bounds,
+}
+
+/// The values a Real or Integer variable accepts beyond its type: FMI's `min` and `max`
+/// (both description versions carry them) and oddness, which FMI cannot state. The
+/// exporter (`fmi2-export`) checks them at every `Set` and names the variable; the start
+/// value must satisfy them ([`crate::validate`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    /// The least value; [`Bounds::POSITIVE`] for a quantity that must be > 0.
+    pub min: Option<f64>,
+    /// The greatest value.
+    pub max: Option<f64>,
+    /// An Integer that must be odd.
+    pub odd: bool,
+}
+
+impl Bounds {
+    /// No bounds.
+    pub const NONE: Self = Self {
+        min: None,
+        max: None,
+        odd: false,
+    };
+
+    /// The `min` of a quantity that must be strictly positive: the smallest positive
+    /// normal number (FMI's `min` is inclusive).
+    pub const POSITIVE: f64 = f64::MIN_POSITIVE;
+
+    /// Why `value` is out of bounds (`must be ...`), or `None` if it is within them.
+    #[inline(always)]
+    pub fn violation(&self, value: f64) -> Option<String> {
+        let within = self.min.is_none_or(|min| value >= min)
+            && self.max.is_none_or(|max| value <= max)
+            && (!self.odd || value.rem_euclid(2.0) == 1.0);
+        if within { None } else { self.why(value) }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn why(&self, value: f64) -> Option<String> {
+        let strict = |min: f64| min == Self::POSITIVE;
+        match (self.min, self.max) {
+            (Some(min), _) if value < min && strict(min) => Some("must be > 0".into()),
+            (Some(min), _) if value < min => Some(format!("must be >= {min:?}")),
+            (_, Some(max)) if value > max => Some(format!("must be <= {max:?}")),
+            _ if self.odd && value.rem_euclid(2.0) != 1.0 => Some("must be odd".into()),
+            _ => None,
+        }
+    }
+
+    /// The bounds in words, for documentation (`> 0`, `in [0, 1]`, `odd, >= 1`, ...).
+    pub fn text(&self) -> String {
+        let mut parts = Vec::new();
+        if self.odd {
+            parts.push("odd".to_owned());
+        }
+        match (self.min, self.max) {
+            (Some(min), Some(max)) => parts.push(format!("in [{min:?}, {max:?}]")),
+            (Some(min), None) if min == Self::POSITIVE => parts.push("> 0".into()),
+            (Some(min), None) => parts.push(format!(">= {min:?}")),
+            (None, Some(max)) => parts.push(format!("<= {max:?}")),
+            (None, None) => {}
+        }
+        parts.join(", ")
+    }
 }
 
 /// Builders for table entries:
@@ -112,6 +179,7 @@ impl Variable {
                 start: None,
                 derivative_of: None,
             },
+            bounds: Bounds::NONE,
         }
     }
 
@@ -130,6 +198,7 @@ impl Variable {
             initial: Some(Initial::Exact),
             description,
             kind,
+            bounds: Bounds::NONE,
         }
     }
 

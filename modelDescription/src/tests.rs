@@ -14,6 +14,7 @@ fn real(
     start: Option<f64>,
 ) -> Variable {
     Variable {
+        bounds: crate::Bounds::NONE,
         name,
         vr,
         causality: c,
@@ -30,6 +31,7 @@ fn real(
 
 fn der(name: &'static str, vr: u32, of: u32) -> Variable {
     Variable {
+        bounds: crate::Bounds::NONE,
         kind: Kind::Real {
             unit: Some("m/s"),
             start: None,
@@ -42,6 +44,7 @@ fn der(name: &'static str, vr: u32, of: u32) -> Variable {
 /// An Integer parameter with start value 4.
 fn int(name: &'static str, vr: u32, v: Variability, description: &'static str) -> Variable {
     Variable {
+        bounds: crate::Bounds::NONE,
         name,
         vr,
         causality: Parameter,
@@ -79,6 +82,7 @@ fn variables() -> Vec<Variable> {
         real("F", 5, Input, Continuous, None, Some(0.0)),
         real("omega", 6, CalculatedParameter, Fixed, None, None),
         Variable {
+            bounds: crate::Bounds::NONE,
             kind: Kind::Enumeration {
                 type_name: "Method",
                 start: Some(2),
@@ -87,6 +91,7 @@ fn variables() -> Vec<Variable> {
         },
         int("substeps", 1, Tunable, "RK4 substeps per step"),
         Variable {
+            bounds: crate::Bounds::NONE,
             kind: Kind::Boolean { start: Some(false) },
             ..int("verbose", 0, Fixed, "log more")
         },
@@ -574,4 +579,72 @@ fn no_model_exchange_element_for_cs_only() {
     info.model_exchange = false;
     let xml = model_description_xml(&info).unwrap();
     assert!(!xml.contains("<ModelExchange") && xml.contains("<CoSimulation"));
+}
+
+#[test]
+fn bounds_say_what_is_wrong() {
+    let positive = Bounds {
+        min: Some(Bounds::POSITIVE),
+        ..Bounds::NONE
+    };
+    assert_eq!(positive.violation(1e-300), None);
+    assert_eq!(positive.violation(0.0).as_deref(), Some("must be > 0"));
+    let unit = Bounds {
+        min: Some(0.0),
+        max: Some(1.0),
+        ..Bounds::NONE
+    };
+    assert_eq!(unit.violation(1.5).as_deref(), Some("must be <= 1.0"));
+    assert_eq!(unit.violation(-0.5).as_deref(), Some("must be >= 0.0"));
+    assert_eq!(unit.text(), "in [0.0, 1.0]");
+    let odd = Bounds {
+        min: Some(1.0),
+        odd: true,
+        ..Bounds::NONE
+    };
+    assert_eq!(odd.violation(7.0), None);
+    assert_eq!(odd.violation(8.0).as_deref(), Some("must be odd"));
+    assert_eq!(odd.violation(-1.0).as_deref(), Some("must be >= 1.0"));
+    assert_eq!(
+        (odd.text(), positive.text()),
+        ("odd, >= 1.0".into(), "> 0".into())
+    );
+}
+
+#[test]
+fn bounds_are_checked_against_the_start_and_written_as_min_max() {
+    let k_positive = |v: &mut Variable| {
+        v.bounds = Bounds {
+            min: Some(5.0),
+            ..Bounds::NONE
+        }
+    };
+    assert_problem(
+        &changed(4, k_positive),
+        "start value 4 of `k` is out of bounds: it must be >= 5.0",
+    );
+    let odd_real = |v: &mut Variable| {
+        v.bounds = Bounds {
+            odd: true,
+            ..Bounds::NONE
+        }
+    };
+    assert_problem(&changed(4, odd_real), "oddness for Integers");
+    let bounded = changed(4, |v| {
+        v.bounds = Bounds {
+            min: Some(1.0),
+            max: Some(10.0),
+            ..Bounds::NONE
+        }
+    });
+    let xml2 = model_description_xml(&bounded).unwrap();
+    let xml3 = model_description3_xml(&bounded).unwrap();
+    for xml in [&xml2, &xml3] {
+        assert!(xml.contains(r#"min="1" max="10""#), "{xml}");
+    }
+    assert_ne!(
+        guid(&bounded),
+        guid(&valid()),
+        "the bounds are part of the interface"
+    );
 }

@@ -5,7 +5,8 @@ use std::collections::{BTreeSet, HashMap, HashSet};
 
 use crate::rules::{BaseType, initial_rule};
 use crate::{
-    Causality, Dependencies, Initial, Kind, ModelInfo, Unknown, Variability, Variable, units,
+    Bounds, Causality, Dependencies, Initial, Kind, ModelInfo, Unknown, Variability, Variable,
+    units,
 };
 
 /// Everything wrong with a [`ModelInfo`], one sentence per problem, each naming the
@@ -120,6 +121,7 @@ impl Validator<'_> {
         }
         self.combination(var);
         self.start(var);
+        self.bounds(var);
         if var.variability == Variability::Continuous && var.kind.base_type() != BaseType::Real {
             self.problem(format!(
                 "`{n}` is not a Real and cannot have variability=\"continuous\""
@@ -210,6 +212,36 @@ impl Validator<'_> {
             && !s.is_finite()
         {
             self.problem(format!("start value of `{n}` is not finite"));
+        }
+    }
+
+    /// Bounds only on Reals and Integers (oddness on Integers), min <= max, and a start
+    /// value within them.
+    fn bounds(&mut self, var: &Variable) {
+        let (n, b) = (var.name, var.bounds);
+        if b == Bounds::NONE {
+            return;
+        }
+        let start = match var.kind {
+            Kind::Real { start, .. } if !b.odd => start,
+            Kind::Integer { start } => start.map(f64::from),
+            _ => {
+                return self.problem(format!(
+                    "`{n}`: bounds ({}) are for Reals and Integers, oddness for Integers",
+                    b.text()
+                ));
+            }
+        };
+        if let (Some(min), Some(max)) = (b.min, b.max)
+            && min > max
+        {
+            self.problem(format!("`{n}`: min {min} > max {max}"));
+        }
+        if let Some(why) = start.and_then(|s| b.violation(s).map(|w| (s, w))) {
+            self.problem(format!(
+                "start value {} of `{n}` is out of bounds: it {}",
+                why.0, why.1
+            ));
         }
     }
 

@@ -166,10 +166,16 @@ fn scalar_variable(v: &crate::Variable, index: &HashMap<u32, usize>) -> s::Scala
             derivative_of,
         } => s::TypeElement::Real(s::RealType {
             unit: unit.map(Into::into),
+            min: v.bounds.min,
+            max: v.bounds.max,
             start,
             derivative: derivative_of.map(|vr| index[&vr]),
         }),
-        Kind::Integer { start } => s::TypeElement::Integer(s::IntegerType { start }),
+        Kind::Integer { start } => s::TypeElement::Integer(s::IntegerType {
+            min: v.bounds.min.map(integer_bound),
+            max: v.bounds.max.map(integer_bound),
+            start,
+        }),
         Kind::Boolean { start } => s::TypeElement::Boolean(s::BooleanType { start }),
         Kind::Enumeration { type_name, start } => {
             s::TypeElement::Enumeration(s::EnumerationVariable {
@@ -187,6 +193,12 @@ fn scalar_variable(v: &crate::Variable, index: &HashMap<u32, usize>) -> s::Scala
         initial: v.initial.map(|i| i.as_str().into()),
         kind,
     }
+}
+
+/// An Integer's bound as written: the least integer within it (validate() made sure a
+/// bound of an Integer is within `i32`).
+pub(crate) fn integer_bound(b: f64) -> i32 {
+    b.ceil() as i32
 }
 
 fn model_structure(info: &ModelInfo, index: &HashMap<u32, usize>) -> s::ModelStructure {

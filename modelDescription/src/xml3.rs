@@ -15,7 +15,7 @@
 
 use crate::schema as s2;
 use crate::schema3 as s;
-use crate::xml::{log_categories, serialize, type_items, unit_definitions};
+use crate::xml::{integer_bound, log_categories, serialize, type_items, unit_definitions};
 use crate::{
     Dependencies, DescriptionError, FMI3_TIME_VR, GENERATION_TOOL, Kind, ModelInfo, Unknown, guid,
     validate,
@@ -117,6 +117,8 @@ fn time() -> s::Variable {
             initial: None,
         },
         declaredType: None,
+        min: None,
+        max: None,
         start: None,
         derivative: None,
     }
@@ -139,12 +141,19 @@ fn variable(info: &ModelInfo, v: &crate::Variable) -> s::Variable {
         } => s::Variable::Float64 {
             common,
             declaredType: unit.map(Into::into),
+            min: v.bounds.min,
+            max: v.bounds.max,
             start,
             derivative: derivative_of
                 .and_then(|vr| info.real(vr))
                 .map(|d| info.fmi3_vr(d)),
         },
-        Kind::Integer { start } => s::Variable::Int32 { common, start },
+        Kind::Integer { start } => s::Variable::Int32 {
+            common,
+            min: v.bounds.min.map(integer_bound),
+            max: v.bounds.max.map(integer_bound),
+            start,
+        },
         Kind::Boolean { start } => s::Variable::Boolean { common, start },
         Kind::Enumeration { type_name, start } => s::Variable::Enumeration {
             common,

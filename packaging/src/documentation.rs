@@ -65,12 +65,13 @@ pub fn index_html(info: &ModelInfo, fmi_version: &str, intro_html: &str) -> Stri
         };
         rows += &format!(
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
-                </tr>\n",
+                <td>{}</td></tr>\n",
             esc(v.name),
             causality(v.causality),
             esc(ty),
             esc(unit),
             start.unwrap_or_default(),
+            esc(&v.bounds.text()),
             esc(v.description)
         );
     }
@@ -101,7 +102,7 @@ pub fn index_html(info: &ModelInfo, fmi_version: &str, intro_html: &str) -> Stri
 Licence: {license}.</p>
 <h2>Variables</h2>
 {enums}<table>
-<tr><th>name</th><th>causality</th><th>type</th><th>unit</th><th>start</th><th>description</th></tr>
+<tr><th>name</th><th>causality</th><th>type</th><th>unit</th><th>start</th><th>bounds</th><th>description</th></tr>
 {rows}</table>
 </body></html>
 "#,

@@ -262,7 +262,9 @@ fn write_fmu(fmu: &Fmu, builds: &[Binaries], version: Version, path: &Path) -> R
     let binaries: Vec<Binary> = builds
         .iter()
         .filter_map(|b| {
-            let folders: Vec<&str> = b.folders(version).iter().map(|(f, _)| *f).collect();
+            let folders: Vec<String> = (b.folders(version).iter())
+                .map(|(f, _)| format!("binaries/{f}"))
+                .collect();
             (!folders.is_empty()).then(|| Binary {
                 folders: folders.join(", "),
                 machine: b.machine,

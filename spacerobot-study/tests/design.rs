@@ -117,13 +117,14 @@ fn tau_max_clamps_every_channel_and_zero_changes_nothing() {
     let first = torque(&mut lp, &free, "tau_m1")[0];
     assert!((first + 96.6).abs() < 0.1, "{first}");
     assert_eq!(tau_m1[0], -60.0);
+    // A limit out of its row's bounds (>= 0, finite) is refused by the FMU when set.
     for bad in [-1.0, f64::INFINITY, f64::NAN] {
-        let g = ControllerGains {
-            tau_max: [0.0, bad, 0.0],
-            ..ControllerGains::default()
+        let s = Scenario::default().with("tau_max_m1", Value::Real(bad));
+        let message = match lp.run(&s, &[]) {
+            Ok(r) => r.outcome.to_string(),
+            Err(e) => e.to_string(),
         };
-        let err = design(g, &DesignConfiguration::default()).unwrap_err();
-        assert!(err.to_string().contains("tau_max_m1"), "{err}");
+        assert!(message.contains("tau_max_m1"), "{message}");
     }
 }
 

@@ -467,18 +467,23 @@ pub fn non_finite_values(spec: &'static Spec) {
     }
 }
 
-/// An invalid parameter value is refused at `fmi2ExitInitializationMode`, naming it.
-pub fn invalid_parameter_fails_initialisation(spec: &'static Spec) {
+/// A fixed parameter out of its declared bounds (-1 for one that must be > 0) is refused
+/// when it is set, with a message naming it and the bound; the instance is then in the
+/// Error state, and fmi2Reset recovers it.
+pub fn invalid_parameter_is_refused(spec: &'static Spec) {
     let Some(p) = spec.fixed_parameter else {
         return;
     };
     let fmu = Fmu::product(spec);
-    let mut i = fmu.reach("badparam", false, State::Instantiated).unwrap();
-    i.ok(i.set_real(p, -1.0));
-    i.setup_and_enter();
-    i.expect(ERROR, real_name(spec, p), |i| unsafe {
-        fmu.b.fmi2ExitInitializationMode(i.c)
-    });
+    let i = fmu.reach("badparam", false, State::Instantiated).unwrap();
+    let message = format!(
+        "-1.0 is out of bounds for `{}`: it must be > 0",
+        real_name(spec, p)
+    );
+    i.expect(ERROR, &message, |i| i.set_real(p, -1.0));
+    i.assert_error_state();
+    i.ok(unsafe { fmu.b.fmi2Reset(i.c) });
+    i.ok(i.set_real(p, 1.0));
 }
 
 /// Zero, negative, NaN and infinite step sizes; a NaN or wrong communication point.
@@ -651,7 +656,7 @@ pub const ARGUMENT_CASES: [&str; 14] = [
     "unknown_and_wrong_type_references",
     "variables_that_may_not_be_set",
     "non_finite_values",
-    "invalid_parameter_fails_initialisation",
+    "invalid_parameter_is_refused",
     "bad_steps",
     "step_past_stop_time",
     "unusual_resource_uris_and_visible",
@@ -670,7 +675,7 @@ macro_rules! conformance_tests {
             call_sequence_matrix error_then_reset_reruns error_then_set_fmu_state_resumes
             step_failed_reports_and_resets panic_becomes_fatal product_has_no_fault_injection
             null_instance null_arrays unknown_and_wrong_type_references
-            variables_that_may_not_be_set non_finite_values invalid_parameter_fails_initialisation
+            variables_that_may_not_be_set non_finite_values invalid_parameter_is_refused
             bad_steps step_past_stop_time unusual_resource_uris_and_visible
             bad_instantiation_arguments model_exchange_when_not_provided null_callbacks_or_logger
             debug_logging_categories);

@@ -13,6 +13,7 @@ fn var(causality: Causality, variability: Variability, initial: Option<Initial>)
         derivative_of: None,
     };
     Variable {
+        bounds: model_description::Bounds::NONE,
         name: "x",
         vr: 1,
         causality,
@@ -27,14 +28,17 @@ fn var(causality: Causality, variability: Variability, initial: Option<Initial>)
 fn value_references_are_found_below_and_above_the_dense_limit() {
     let table: &'static [Variable] = Box::leak(Box::new([
         Variable {
+            bounds: model_description::Bounds::NONE,
             vr: 3,
             ..var(Input, Variability::Continuous, None)
         },
         Variable {
+            bounds: model_description::Bounds::NONE,
             vr: DENSE_LIMIT + 7,
             ..var(Output, Variability::Continuous, None)
         },
         Variable {
+            bounds: model_description::Bounds::NONE,
             vr: 3,
             kind: Kind::Boolean { start: Some(false) },
             ..var(Parameter, Variability::Fixed, Some(Initial::Exact))
@@ -141,6 +145,7 @@ fn outputs_locals_calculated() {
 #[test]
 fn lookup_names_the_reference() {
     static VARS: [Variable; 1] = [Variable {
+        bounds: model_description::Bounds::NONE,
         name: "k",
         vr: 7,
         causality: Parameter,

@@ -139,6 +139,7 @@ impl<M: Model> ValueType<M> for Float64 {
     fn set(model: &mut M, vr: u32, value: f64) -> ModelResult {
         <v2::Real as ValueType<M>>::set(model, vr, value)
     }
+    #[inline(always)]
     fn check_set(var: &Variable, value: f64) -> Result<(), String> {
         <v2::Real as ValueType<M>>::check_set(var, value)
     }

@@ -73,6 +73,31 @@ pub(crate) struct Integer;
 /// `fmi2Boolean`.
 pub(crate) struct Boolean;
 
+/// A value outside the variable's declared [`Bounds`](model_description::Bounds): the
+/// message names the variable and the bound.
+#[inline(always)]
+fn check_bounds(var: &Variable, value: f64) -> Result<(), String> {
+    match var.bounds.violation(value) {
+        None => Ok(()),
+        Some(why) => Err(out_of_bounds(var, value, &why)),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn not_finite(var: &Variable, value: f64) -> String {
+    format!(
+        "value {value} for `{}` (vr {}) is not finite",
+        var.name, var.vr
+    )
+}
+
+#[cold]
+#[inline(never)]
+fn out_of_bounds(var: &Variable, value: f64, why: &str) -> String {
+    format!("{value:?} is out of bounds for `{}`: it {why}", var.name)
+}
+
 impl<M: Model> ValueType<M> for Real {
     type C = fmi2::fmi2Real;
     const BASE: BaseType = BaseType::Real;
@@ -82,14 +107,12 @@ impl<M: Model> ValueType<M> for Real {
     fn set(model: &mut M, vr: u32, value: f64) -> ModelResult {
         M::table().set_real(model, vr, value)
     }
+    #[inline(always)]
     fn check_set(var: &Variable, value: f64) -> Result<(), String> {
-        match value.is_finite() {
-            true => Ok(()),
-            false => Err(format!(
-                "value {value} for `{}` (vr {}) is not finite",
-                var.name, var.vr
-            )),
+        if !value.is_finite() {
+            return Err(not_finite(var, value));
         }
+        check_bounds(var, value)
     }
     fn check_get(var: &Variable, value: f64) -> Option<String> {
         (!value.is_finite()).then(|| {
@@ -113,7 +136,7 @@ impl<M: Model> ValueType<M> for Integer {
     /// Enumerations only take the values of their items.
     fn check_set(var: &Variable, value: i32) -> Result<(), String> {
         let Kind::Enumeration { type_name, .. } = var.kind else {
-            return Ok(());
+            return check_bounds(var, f64::from(value));
         };
         let items = M::info()
             .enumerations
