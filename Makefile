@@ -28,7 +28,7 @@ $(FMI_SIM):
 ## its native engine (spacerobot._engine: the crates cosim and python/engine, pyo3) is
 ## built by maturin (release) and rebuilt when their sources change
 ENGINE_SOURCES = $(wildcard cosim/Cargo.toml cosim/src/*.rs python/engine/Cargo.toml python/engine/src/*.rs \
-                            fmi2-export/src/importer/*) Cargo.lock
+                            importer/src/* importer/Cargo.toml) Cargo.lock
 setup: $(VENV)/.engine
 $(VENV)/.installed: tests/requirements.txt
 	$(PYTHON) -m venv $(VENV)

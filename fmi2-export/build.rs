@@ -18,13 +18,6 @@ fn main() {
         println!("cargo::rustc-link-arg={arg}");
     }
     println!("cargo::metadata=cdylib_link_arg={arg}");
-    #[cfg(feature = "importer")]
-    {
-        println!("cargo::rerun-if-changed=src/importer/logger.c");
-        cc::Build::new()
-            .file("src/importer/logger.c")
-            .compile("fmi2_export_importer_logger");
-    }
 }
 
 /// The argument for the target's linker, or `""` where there is none (PE, Mach-O).

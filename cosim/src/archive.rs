@@ -5,7 +5,7 @@
 
 use crate::description::Description;
 use crate::error::EngineError;
-use fmi2_export::importer::{Instantiation, Library, LogSink, Slave};
+use fmi_import::{Instantiation, Library, LogSink, Slave};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 

@@ -1,7 +1,7 @@
 //! The engine's errors: what cannot be opened, wired or asked for. A failure *during* a
 //! run is not an error but an [`crate::Outcome`].
 
-use fmi2_export::importer::CallError;
+use fmi_import::CallError;
 
 /// An error of the engine's API.
 #[derive(Debug, thiserror::Error)]

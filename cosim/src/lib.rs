@@ -1,7 +1,7 @@
 //! A native co-simulation engine for FMI 2.0 Co-Simulation FMUs, ours or anyone's.
 //!
 //! - [`Fmu::open`] unpacks a `.fmu`, reads its model description ([`description`]) and
-//!   loads this platform's binary through the C ABI (`fmi2_export::importer`, the one
+//!   loads this platform's binary through the C ABI (`fmi_import`, the one
 //!   crate with `unsafe`), with the URI of its resources;
 //! - a [`System`] wires the members' outputs to the inputs of the same name
 //!   ([`wiring`]), sets start values by name for every type ([`value`]), evaluates
@@ -29,7 +29,7 @@ pub use archive::Fmu;
 pub use description::Description;
 pub use error::EngineError;
 /// A log line of an FMU (re-exported from the importer).
-pub use fmi2_export::importer::LogLine;
+pub use fmi_import::LogLine;
 pub use outcome::{Outcome, Status};
 pub use signal::{Interpolation, Signal};
 pub use system::{

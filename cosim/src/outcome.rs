@@ -2,7 +2,7 @@
 //! finite, a bound was crossed or the wall-clock limit passed, with the member, the FMI function, the variable the
 //! message names, and the log lines of that member.
 
-use fmi2_export::importer::{CallError, LogLine, status_name};
+use fmi_import::{CallError, LogLine, status_name};
 use std::time::Duration;
 
 /// The kind of ending.

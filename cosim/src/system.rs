@@ -29,7 +29,7 @@ use crate::plan::{Plan, Source};
 use crate::signal::Signal;
 use crate::value::{self, Value};
 use crate::wiring::Wiring;
-use fmi2_export::importer::{CallError, LogLine, LogSink, Slave, StateId};
+use fmi_import::{CallError, LogLine, LogSink, Slave, StateId};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -949,8 +949,8 @@ pub struct SavedState {
     clock: Clock,
 }
 
-const WARNING: fmi2_export::fmi_sys::fmi2::fmi2Status =
-    fmi2_export::fmi_sys::fmi2::fmi2Status_fmi2Warning;
+const WARNING: fmi_import::fmi_sys::fmi2::fmi2Status =
+    fmi_import::fmi_sys::fmi2::fmi2Status_fmi2Warning;
 
 /// The result of member `m`'s call: `None` for a warning (not a failure; the values a
 /// getter wrote are kept), a stop for any other status.

@@ -3,7 +3,7 @@
 
 use crate::description::{Type, Variable};
 use crate::error::{EngineError, usage};
-use fmi2_export::importer::{CallError, Slave};
+use fmi_import::{CallError, Slave};
 
 /// A value as a caller gives it; converted to the variable's type on setting.
 #[derive(Clone, Debug, PartialEq)]

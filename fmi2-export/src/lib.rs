@@ -98,8 +98,6 @@ pub mod uri;
 
 pub use fmi_sys;
 
-#[cfg(feature = "importer")]
-pub mod importer;
 pub use instance::cosim::TIME_RTOL;
 
 /// Feature `fault-injection` (test builds only): an instance named this prefix followed

@@ -2,7 +2,7 @@
 //! would (`cargo bench -p fmu-plant`; figures in docs/PERFORMANCE.md).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use fmi2_export::importer::Library;
+use fmi_import::Library;
 use fmu_plant::variables::info;
 use std::path::PathBuf;
 

@@ -8,7 +8,7 @@
 //! offset)`, `("table", times, rows, "hold" | "linear")`, or as a Python callable
 //! `t -> values` (called with the GIL at every communication point).
 //!
-//! No `unsafe` here: the FMI calls go through `cosim` and `fmi2_export::importer`.
+//! No `unsafe` here: the FMI calls go through `cosim` and `fmi_import`.
 #![forbid(unsafe_code)]
 
 use cosim::{

@@ -1,5 +1,5 @@
 //! `fmu-exercise <plant|controller> <lib.so> [cycles] [steps] [every]`: load the FMU
-//! shared object through `fmi2_export::importer` and run `cycles` times (default 10 000)
+//! shared object through `fmi_import` and run `cycles` times (default 10 000)
 //! instantiate (CS) / fmi2SetupExperiment / set inputs / enter + exit initialisation /
 //! [`steps` × (fmi2DoStep of 1 ms + fmi2GetReal of every Real), default 2, in every
 //! `every`-th cycle, default 1] / fmi2FreeInstance.
@@ -14,7 +14,7 @@ use std::process::ExitCode;
 use std::sync::OnceLock;
 use std::time::Instant;
 
-use fmi2_export::importer::Library;
+use fmi_import::Library;
 use model_description::{Causality, Kind, ModelInfo};
 
 fn main() -> ExitCode {
@@ -87,7 +87,7 @@ fn run(
     let began = Instant::now();
     for cycle in 0..cycles {
         let mut slave = lib.instantiate(&format!("memcheck{cycle}"), &guid)?;
-        let fail = |e: fmi2_export::importer::CallError| format!("cycle {cycle}: {e}");
+        let fail = |e: fmi_import::CallError| format!("cycle {cycle}: {e}");
         slave.initialize(Some(1e-6), &inputs).map_err(fail)?;
         let steps = if cycle % every == 0 { steps } else { 0 };
         for k in 0..steps {

@@ -6,7 +6,7 @@
 //! symbol, so that no FMU built beside the importer exports it. A line is kept in the sink
 //! until the importer takes it.
 
-use crate::fmi_sys::fmi2 as f;
+use fmi_sys::fmi2 as f;
 use std::ffi::{CStr, c_char, c_void};
 use std::sync::Mutex;
 

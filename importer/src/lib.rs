@@ -1,18 +1,21 @@
-//! A safe *importer* of FMI 2.0 Co-Simulation shared objects (feature `importer`): load a
-//! shared object, instantiate with a resources URI and a logger that keeps each
-//! instance's lines, and make every call a master makes (experiment set-up, the
-//! initialisation mode, get and set of every type, steps, reset, FMU states).
+//! A safe *importer* of FMI 2.0 Co-Simulation shared objects: load a shared object,
+//! instantiate with a resources URI and a logger that keeps each instance's lines, and
+//! make every call a master makes (experiment set-up, the initialisation mode, get and set
+//! of every type, steps, reset, FMU states).
 //!
-//! It is the one place where an importer touches the C ABI, so that `unsafe` stays in this
-//! crate: the co-simulation engine (`cosim`), the benchmarks and the cross-test master are
-//! built on it. A function that the shared object does not export is a [`CallError`]
-//! naming it, never a panic.
+//! It is the one place where a master of this workspace touches the C ABI, so that the
+//! `unsafe` of importing stays in this crate (as that of exporting stays in
+//! `fmi2-export`): the co-simulation engine (`cosim`), the benchmarks and the cross-test
+//! master are built on it. A function that the shared object does not export is a
+//! [`CallError`] naming it, never a panic.
 
 mod log;
 
+pub use fmi_sys;
+
 pub use log::{LogLine, LogSink, status_name};
 
-use crate::fmi_sys::fmi2::{self as f, Fmi2Binding, fmi2Component, fmi2FMUstate, fmi2Status};
+use fmi_sys::fmi2::{self as f, Fmi2Binding, fmi2Component, fmi2FMUstate, fmi2Status};
 use std::ffi::{CStr, CString, c_char};
 use std::path::Path;
 use std::ptr;

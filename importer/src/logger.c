@@ -1,12 +1,12 @@
 /* The importer's fmi2CallbackLogger: formats the FMU's printf-style message (the callback
  * is variadic, which stable Rust cannot define) and hands the line to Rust
- * (fmi2_export::importer::log), with the componentEnvironment the instance was given.
+ * (fmi_import::log), with the componentEnvironment the instance was given.
  * It finds Rust through the environment (a LogSink starts with the function to call), not
  * through a symbol: an FMU built beside the importer then exports nothing of it. */
 #include <stdarg.h>
 #include <stdio.h>
 
-/* The start of fmi2_export::importer::LogSink (repr(C)): the function to hand a line to. */
+/* The start of fmi_import::LogSink (repr(C)): the function to hand a line to. */
 typedef struct {
     void (*log)(void *env, const char *instance, unsigned int status, const char *category,
                 const char *message);
