@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# Memcheck of both FMU shared objects: MEMCHECK_CYCLES (default 10000) instantiate /
-# setupExperiment / enter+exit initialisation / free cycles per FMU, with
-# MEMCHECK_STEPS (2) doSteps + getReal in every MEMCHECK_EVERY-th (100th) cycle, under
-# valgrind --tool=memcheck --leak-check=full. Fails unless valgrind reports
-# "definitely lost: 0 bytes" (or no leak at all) and "ERROR SUMMARY: 0 errors" for both.
-# The two FMUs run in parallel. Logs: target/memcheck/<fmu>.log.
+# Memcheck of both FMU shared objects through both FMI versions: MEMCHECK_CYCLES (default
+# 10000) instantiate / initialise / free cycles per FMU and version, with MEMCHECK_STEPS
+# (2) steps + gets in every MEMCHECK_EVERY-th (100th) cycle, under valgrind
+# --tool=memcheck --leak-check=full. Fails unless valgrind reports "definitely lost: 0
+# bytes" (or no leak at all) and "ERROR SUMMARY: 0 errors" for every run. The two FMUs
+# run in parallel, FMI 2.0 then FMI 3.0. Logs: target/memcheck/<fmu>-<version>.log.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,29 +19,30 @@ command -v valgrind >/dev/null || { echo "memcheck: valgrind is not installed" >
 "$CARGO" build --release --quiet -p fmu-exercise
 mkdir -p "$OUT"
 
-run() { # fmu library
+run() { # fmu library version
     local t0=$SECONDS rc=0
     valgrind --tool=memcheck --leak-check=full --error-exitcode=1 --keep-debuginfo=yes \
-        target/release/fmu-exercise "$1" "$2" "$CYCLES" "$STEPS" "$EVERY" >"$OUT/$1.log" 2>&1 || rc=$?
-    echo $((SECONDS - t0)) >"$OUT/$1.time"
-    return $rc
+        target/release/fmu-exercise "$1" "$2" "$CYCLES" "$STEPS" "$EVERY" "$3" >"$OUT/$1-$3.log" 2>&1 || rc=$?
+    echo $((SECONDS - t0)) >"$OUT/$1-$3.time"
+    echo $rc >"$OUT/$1-$3.rc"
 }
 
 start=$(date +%s)
-run plant target/release/libfmu_plant.so & p1=$!
-run controller target/release/libfmu_controller.so & p2=$!
-rc1=0; rc2=0
-wait $p1 || rc1=$?
-wait $p2 || rc2=$?
+for version in fmi2 fmi3; do
+    run plant target/release/libfmu_plant.so $version & p1=$!
+    run controller target/release/libfmu_controller.so $version & p2=$!
+    wait $p1 $p2
+done
 
 fail=0
-for fmu in plant controller; do
-    log="$OUT/$fmu.log"
-    rc=$rc1; [ "$fmu" = controller ] && rc=$rc2
+for run in plant-fmi2 controller-fmi2 plant-fmi3 controller-fmi3; do
+    fmu=$run
+    log="$OUT/$run.log"
+    rc=$(cat "$OUT/$run.rc")
     errors=$(grep -E '== ERROR SUMMARY:' "$log" | tail -1 || true)
     lost=$(grep -E '== +definitely lost:' "$log" | tail -1 || true)
     noleak=$(grep -c 'All heap blocks were freed' "$log" || true)
-    echo "memcheck $fmu ($(cat "$OUT/$fmu.time" 2>/dev/null || echo ?) s): $(grep '^fmu-exercise' "$log" || echo 'driver did not finish')"
+    echo "memcheck $run ($(cat "$OUT/$run.time" 2>/dev/null || echo ?) s): $(grep '^fmu-exercise' "$log" || echo 'driver did not finish')"
     echo "    ${lost:-(no leak summary: all heap blocks freed)}"
     echo "    $errors"
     ok=1
@@ -60,5 +61,5 @@ for fmu in plant controller; do
         fail=1
     fi
 done
-echo "memcheck: ${CYCLES} cycles per FMU, $(( $(date +%s) - start )) s in total"
+echo "memcheck: ${CYCLES} cycles per FMU and FMI version, $(( $(date +%s) - start )) s in total"
 exit $fail

@@ -9,6 +9,7 @@
 //! master are built on it. A function that the shared object does not export is a
 //! [`CallError`] naming it, never a panic.
 
+pub mod fmi3;
 mod log;
 
 pub use fmi_sys;
@@ -67,7 +68,7 @@ impl CallError {
     }
 }
 
-fn check(function: &'static str, status: fmi2Status) -> Result<(), CallError> {
+pub(crate) fn check(function: &'static str, status: fmi2Status) -> Result<(), CallError> {
     if status == f::fmi2Status_fmi2OK {
         Ok(())
     } else {

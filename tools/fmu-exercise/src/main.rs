@@ -1,9 +1,10 @@
-//! `fmu-exercise <plant|controller> <lib.so> [cycles] [steps] [every]`: load the FMU
-//! shared object through `fmi_import` and run `cycles` times (default 10 000)
-//! instantiate (CS) / fmi2SetupExperiment / set inputs / enter + exit initialisation /
-//! [`steps` × (fmi2DoStep of 1 ms + fmi2GetReal of every Real), default 2, in every
-//! `every`-th cycle, default 1] / fmi2FreeInstance.
-//! Exits non-zero on the first call that does not return fmi2OK.
+//! `fmu-exercise <plant|controller> <lib.so> [cycles] [steps] [every] [fmi2|fmi3]`: load
+//! the FMU shared object through `fmi_import` and run `cycles` times (default 10 000)
+//! instantiate (CS) / set inputs / initialise (FMI 2.0: fmi2SetupExperiment, enter + exit;
+//! FMI 3.0: fmi3EnterInitializationMode, exit) / [`steps` × (a 1 ms step + a get of
+//! every Real), default 2, in every `every`-th cycle, default 1] / free, through the
+//! functions of the FMI version given (default fmi2).
+//! Exits non-zero on the first call that does not return OK.
 //!
 //! `tools/memcheck.sh` runs it under `valgrind --tool=memcheck --leak-check=full`: every
 //! cycle must give back all it allocated.
@@ -15,11 +16,13 @@ use std::sync::OnceLock;
 use std::time::Instant;
 
 use fmi_import::Library;
+use fmi_import::fmi3::Library3;
 use model_description::{Causality, Kind, ModelInfo};
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().collect();
-    let usage = "usage: fmu-exercise <plant|controller> <lib.so> [cycles] [steps] [every]";
+    let usage =
+        "usage: fmu-exercise <plant|controller> <lib.so> [cycles] [steps] [every] [fmi2|fmi3]";
     let (Some(which), Some(path)) = (args.get(1), args.get(2)) else {
         eprintln!("{usage}");
         return ExitCode::from(2);
@@ -44,7 +47,20 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match run(info, &PathBuf::from(path), cycles, steps, every) {
+    let fmi3 = match args.get(6).map(String::as_str) {
+        None | Some("fmi2") => false,
+        Some("fmi3") => true,
+        Some(other) => {
+            eprintln!("unknown FMI version {other}\n{usage}");
+            return ExitCode::from(2);
+        }
+    };
+    let result = if fmi3 {
+        run3(info, &PathBuf::from(path), cycles, steps, every)
+    } else {
+        run(info, &PathBuf::from(path), cycles, steps, every)
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("fmu-exercise {which}: {e}");
@@ -104,6 +120,55 @@ fn run(
     }
     println!(
         "fmu-exercise {}: {cycles} cycles ({} with {steps} steps) in {:.1} s",
+        info.model_identifier,
+        cycles.div_ceil(every),
+        began.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// [`run`] through the FMI 3.0 functions (value references of FMI 3.0).
+fn run3(
+    info: &ModelInfo,
+    path: &std::path::Path,
+    cycles: usize,
+    steps: usize,
+    every: usize,
+) -> Result<(), String> {
+    let token = model_description::guid(info);
+    static LIB: OnceLock<Library3> = OnceLock::new();
+    let lib = Library3::load(path)?;
+    let lib = LIB.get_or_init(|| lib);
+    let reals: Vec<u32> = info.reals().map(|v| info.fmi3_vr(v)).collect();
+    let inputs: Vec<(u32, f64)> = (info.reals())
+        .filter(|v| v.causality == Causality::Input)
+        .map(|v| match v.kind {
+            Kind::Real { start, .. } => (info.fmi3_vr(v), start.unwrap_or(0.0)),
+            _ => unreachable!("reals() are Reals"),
+        })
+        .collect();
+    let mut values = vec![0.0; reals.len()];
+    let h = 1e-3;
+    let began = Instant::now();
+    for cycle in 0..cycles {
+        let mut slave = lib.instantiate(&format!("memcheck{cycle}"), &token)?;
+        let fail = |e: fmi_import::CallError| format!("cycle {cycle}: {e}");
+        slave.initialize(Some(1e-6), &inputs).map_err(fail)?;
+        let steps = if cycle % every == 0 { steps } else { 0 };
+        for k in 0..steps {
+            slave.do_step(k as f64 * h, h).map_err(fail)?;
+            slave.get_float64(&reals, &mut values).map_err(fail)?;
+            if let Some(bad) = values.iter().position(|v| !v.is_finite()) {
+                return Err(format!(
+                    "cycle {cycle}: vr {} is {}",
+                    reals[bad], values[bad]
+                ));
+            }
+        }
+        drop(slave); // fmi3FreeInstance
+    }
+    println!(
+        "fmu-exercise {} (FMI 3.0): {cycles} cycles ({} with {steps} steps) in {:.1} s",
         info.model_identifier,
         cycles.div_ceil(every),
         began.elapsed().as_secs_f64()
