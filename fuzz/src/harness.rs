@@ -18,18 +18,58 @@ mod lifecycle;
 mod model_exchange;
 mod values;
 
-struct Inst {
-    c: fmi2Component,
-    time: f64,
+pub(crate) use fmu_state::Slots;
+
+/// A live instance and the time where its next step starts (`fmi2Component` and
+/// `fmi3Instance` are both `void*`).
+pub(crate) struct Inst {
+    pub(crate) c: *mut c_void,
+    pub(crate) time: f64,
+}
+
+/// The live instances: operand `i` names instance `i % n`; 255, or `i` without any
+/// instance, names NULL.
+#[derive(Default)]
+pub(crate) struct Insts(pub(crate) Vec<Inst>);
+
+impl Insts {
+    pub(crate) fn c(&self, i: u8) -> *mut c_void {
+        self.get(i).map_or(ptr::null_mut(), |x| x.c)
+    }
+
+    fn index(&self, i: u8) -> Option<usize> {
+        (!self.0.is_empty() && i != 255).then(|| i as usize % self.0.len())
+    }
+
+    pub(crate) fn get(&self, i: u8) -> Option<&Inst> {
+        self.index(i).map(|k| &self.0[k])
+    }
+
+    /// Instance `i`'s time (0 if NULL).
+    pub(crate) fn time(&self, i: u8) -> f64 {
+        self.get(i).map_or(0.0, |x| x.time)
+    }
+
+    /// Instance `i`'s time is now `t` (where the next step starts).
+    pub(crate) fn set_time(&mut self, i: u8, t: f64) {
+        if let Some(k) = self.index(i) {
+            self.0[k].time = t;
+        }
+    }
+
+    /// Forget instance `i`; its pointer (NULL if none).
+    pub(crate) fn remove(&mut self, i: u8) -> *mut c_void {
+        self.index(i)
+            .map_or(ptr::null_mut(), |k| self.0.remove(k).c)
+    }
 }
 
 struct Harness<M: Model> {
     info: &'static ModelInfo,
     guid: CString,
     other_guid: CString,
-    insts: Vec<Inst>,
-    states: Vec<fmi2FMUstate>,
-    blobs: Vec<Vec<u8>>,
+    insts: Insts,
+    slots: Slots,
     strict: bool,
     trace: bool,
     parameters: Parameters,
@@ -50,7 +90,8 @@ pub enum Parameters {
 }
 
 impl Parameters {
-    fn value(self, r: Real, start: f64) -> f64 {
+    /// The value of a parameter whose start value is `start`, drawn as `r`.
+    pub(crate) fn value(self, r: Real, start: f64) -> f64 {
         match (self, r) {
             (Parameters::Palette, Real::NearStart(k)) => {
                 start * [1.0, 2.0, 0.5, 1.0][(k as u8 % 4) as usize]
@@ -82,7 +123,8 @@ impl log::Log for Sink {
     fn flush(&self) {}
 }
 
-static ENV: u8 = 0;
+/// The instance environment the harness passes (or NULL).
+pub(crate) static ENV: u8 = 0;
 
 unsafe extern "C" {
     fn calloc(n: usize, size: usize) -> *mut c_void;
@@ -95,12 +137,12 @@ unsafe extern "C" fn free_cb(p: *mut c_void) {
     unsafe { free(p) }
 }
 
-fn trace() -> bool {
+pub(crate) fn trace() -> bool {
     static TRACE: OnceLock<bool> = OnceLock::new();
     *TRACE.get_or_init(|| std::env::var_os("FMU_FUZZ_TRACE").is_some())
 }
 
-fn setup_once() {
+pub(crate) fn setup_once() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         let _ = log::set_logger(&Sink);
@@ -128,7 +170,7 @@ fn setup_once() {
 /// The model's GUID and a well-formed GUID of a model with the same variables under
 /// another name, computed once per model (they are constant; hashing the table per input
 /// was a tenth of an execution).
-fn guids(info: &'static ModelInfo) -> (CString, CString) {
+pub(crate) fn guids(info: &'static ModelInfo) -> (CString, CString) {
     static GUIDS: Mutex<Vec<(usize, CString, CString)>> = Mutex::new(Vec::new());
     let key = ptr::from_ref(info) as usize;
     let mut guids = GUIDS.lock().unwrap_or_else(PoisonError::into_inner);
@@ -159,9 +201,8 @@ pub fn run_with<M: Model>(ops: Ops, parameters: Parameters) {
         info,
         guid,
         other_guid,
-        insts: Vec::new(),
-        states: Vec::new(),
-        blobs: Vec::new(),
+        insts: Insts::default(),
+        slots: Slots::default(),
         strict: std::env::var_os("FMU_FUZZ_STRICT").is_some(),
         trace: trace(),
         parameters,
@@ -186,6 +227,29 @@ fn is_boolean(k: &Kind) -> bool {
 /// No String variables: a String value reference is always another type's or arbitrary.
 fn is_string(_: &Kind) -> bool {
     false
+}
+
+/// The index in `info.variables` of the variable `v` selects: mostly one of those whose
+/// kind is `want`, sometimes any; `None`: an arbitrary value reference (`v.raw`).
+pub(crate) fn pick(info: &ModelInfo, v: Vr, want: fn(&Kind) -> bool) -> Option<usize> {
+    let vars = info.variables;
+    if v.sel < 200 {
+        let typed = || (0..vars.len()).filter(|&k| want(&vars[k].kind));
+        let n = typed().count();
+        if n > 0 {
+            return typed().nth(v.idx as usize % n);
+        }
+    }
+    (v.sel < 230 && !vars.is_empty()).then(|| v.idx as usize % vars.len())
+}
+
+/// The start value of a variable of kind `k`, as a Real (1 if it has none).
+pub(crate) fn start_of(k: &Kind) -> f64 {
+    match *k {
+        Kind::Real { start, .. } => start.unwrap_or(1.0),
+        Kind::Integer { start } | Kind::Enumeration { start, .. } => start.unwrap_or(1) as f64,
+        Kind::Boolean { start } => start.unwrap_or(false) as u8 as f64,
+    }
 }
 
 impl<M: Model> Harness<M> {
@@ -284,27 +348,12 @@ impl<M: Model> Harness<M> {
     }
 
     fn c(&self, i: u8) -> fmi2Component {
-        if self.insts.is_empty() || i == 255 {
-            ptr::null_mut()
-        } else {
-            self.insts[i as usize % self.insts.len()].c
-        }
-    }
-
-    fn inst(&mut self, i: u8) -> Option<&mut Inst> {
-        if self.insts.is_empty() || i == 255 {
-            None
-        } else {
-            let n = self.insts.len();
-            Some(&mut self.insts[i as usize % n])
-        }
+        self.insts.c(i)
     }
 
     /// Instance `i`'s time is now `t` (where the next step starts).
     fn set_time_of(&mut self, i: u8, t: f64) {
-        if let Some(inst) = self.inst(i) {
-            inst.time = t;
-        }
+        self.insts.set_time(i, t);
     }
 
     fn check(&self, f: &str, s: fmi2Status) -> fmi2Status {
@@ -322,34 +371,14 @@ impl<M: Model> Harness<M> {
     /// sometimes any variable's, sometimes arbitrary.
     fn vr(&self, v: Vr, want: fn(&Kind) -> bool) -> (u32, f64) {
         let vars = self.info.variables;
-        let start = |k: &Kind| match *k {
-            Kind::Real { start, .. } => start.unwrap_or(1.0),
-            Kind::Integer { start } | Kind::Enumeration { start, .. } => start.unwrap_or(1) as f64,
-            Kind::Boolean { start } => start.unwrap_or(false) as u8 as f64,
-        };
-        if v.sel < 200 {
-            let typed = || vars.iter().filter(|x| want(&x.kind));
-            let n = typed().count();
-            if let Some(x) = (n > 0).then(|| typed().nth(v.idx as usize % n)).flatten() {
-                return (x.vr, start(&x.kind));
-            }
-        }
-        if v.sel < 230 && !vars.is_empty() {
-            let x = &vars[v.idx as usize % vars.len()];
-            return (x.vr, start(&x.kind));
-        }
-        (v.raw, 1.0)
-    }
-
-    fn slot(&self, s: u8) -> Option<usize> {
-        (!self.states.is_empty()).then(|| s as usize % self.states.len())
+        pick(self.info, v, want).map_or((v.raw, 1.0), |k| (vars[k].vr, start_of(&vars[k].kind)))
     }
 
     /// Free every state (through a fresh instance, whatever the others' states) and
     /// every instance, so LeakSanitizer sees only the FMU's own leaks.
     unsafe fn cleanup(&mut self) {
         unsafe {
-            if !self.states.is_empty() {
+            if !self.slots.states.is_empty() {
                 let callbacks = fmi2CallbackFunctions {
                     logger: Some(logger::callback_logger_handler),
                     allocateMemory: None,
@@ -370,7 +399,7 @@ impl<M: Model> Harness<M> {
                     !c.is_null(),
                     "fmi2Instantiate with the right GUID returned NULL"
                 );
-                for mut st in self.states.drain(..) {
+                for mut st in self.slots.states.drain(..) {
                     let s = abi::free_fmu_state::<M>(c, &mut st);
                     assert_eq!(s, OK, "fmi2FreeFMUstate of a live state failed");
                     assert!(
@@ -380,7 +409,7 @@ impl<M: Model> Harness<M> {
                 }
                 abi::free_instance::<M>(c);
             }
-            for inst in self.insts.drain(..) {
+            for inst in self.insts.0.drain(..) {
                 abi::free_instance::<M>(inst.c);
             }
         }

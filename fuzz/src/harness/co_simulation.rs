@@ -7,7 +7,7 @@ impl<M: Model> Harness<M> {
     pub(super) unsafe fn do_step(&mut self, a: StepArgs) {
         let c = self.c(a.i);
         for _ in 0..=(a.steps % 4) {
-            let now = self.inst(a.i).map_or(0.0, |x| x.time);
+            let now = self.insts.time(a.i);
             let t = if a.at_current { now } else { a.t.value(now) };
             let h = a.h.value();
             // SAFETY: a live instance or NULL.

@@ -4,12 +4,12 @@ use super::*;
 
 impl<M: Model> Harness<M> {
     pub(super) unsafe fn instantiate(&mut self, a: InstantiateArgs) {
-        if self.insts.len() >= MAX_INSTANCES {
+        if self.insts.0.len() >= MAX_INSTANCES {
             return;
         }
         let name = a.name.make("fuzz");
         let resource = a.resource.make("file:///tmp/fmu%20resources");
-        let guid = self.guid_arg(a.guid);
+        let guid = guid_arg(a.guid, &self.guid, &self.other_guid);
         let fmu_type = match a.fmu_type {
             FmuType::Cs => fmi2Type_fmi2CoSimulation,
             FmuType::Me => fmi2Type_fmi2ModelExchange,
@@ -53,34 +53,12 @@ impl<M: Model> Harness<M> {
         };
         drop((name, resource, guid, callbacks));
         if !c.is_null() {
-            self.insts.push(Inst { c, time: 0.0 });
-        }
-    }
-
-    /// The `fmuGUID` argument.
-    fn guid_arg(&self, guid: Guid) -> Option<CString> {
-        match guid {
-            Guid::Right => Some(self.guid.clone()),
-            Guid::OtherModel => Some(self.other_guid.clone()),
-            Guid::Wrong => Some(CString::new("{00000000-0000-0000-0000-000000000000}").unwrap()),
-            Guid::Null => None,
-            Guid::Mangled(k) => {
-                let mut mangled = self.guid.as_bytes().to_vec();
-                let n = mangled.len();
-                mangled[k as usize % n] ^= 0x20;
-                mangled.retain(|&b| b != 0);
-                Some(CString::new(mangled).unwrap())
-            }
+            self.insts.0.push(Inst { c, time: 0.0 });
         }
     }
 
     pub(super) unsafe fn free(&mut self, i: u8) {
-        let c = if !self.insts.is_empty() && i != 255 {
-            let k = i as usize % self.insts.len();
-            self.insts.remove(k).c
-        } else {
-            ptr::null_mut()
-        };
+        let c = self.insts.remove(i);
         // SAFETY: a live instance (now forgotten by the harness) or NULL.
         unsafe { abi::free_instance::<M>(c) };
     }
@@ -129,24 +107,47 @@ impl<M: Model> Harness<M> {
     }
 
     pub(super) unsafe fn set_debug_logging(&mut self, i: u8, on: bool, cats: &[Str], null: bool) {
-        let names = [
-            "logEvents",
-            "logStatusWarning",
-            "logStatusDiscard",
-            "logStatusError",
-            "logStatusFatal",
-            "logAll",
-        ];
-        let owned: Vec<Option<CString>> = cats
-            .iter()
-            .take(MAX_LEN)
-            .enumerate()
-            .map(|(k, s)| s.make(names[k % names.len()]))
-            .collect();
+        let owned = categories(cats);
         let ptrs: Vec<fmi2String> = owned.iter().map(ptr_of).collect();
         let p = if null { ptr::null() } else { ptrs.as_ptr() };
         // SAFETY: `ptrs.len()` strings (NUL-terminated or NULL) or a NULL array.
         let s = unsafe { abi::set_debug_logging::<M>(self.c(i), on as i32, ptrs.len(), p) };
         self.check("fmi2SetDebugLogging", s);
     }
+}
+
+/// The GUID (FMI 3.0: instantiation token) argument, `right` being the model's and
+/// `other` that of a model with the same variables under another name.
+pub(crate) fn guid_arg(guid: Guid, right: &CString, other: &CString) -> Option<CString> {
+    match guid {
+        Guid::Right => Some(right.clone()),
+        Guid::OtherModel => Some(other.clone()),
+        Guid::Wrong => Some(CString::new("{00000000-0000-0000-0000-000000000000}").unwrap()),
+        Guid::Null => None,
+        Guid::Mangled(k) => {
+            let mut mangled = right.as_bytes().to_vec();
+            let n = mangled.len();
+            mangled[k as usize % n] ^= 0x20;
+            mangled.retain(|&b| b != 0);
+            Some(CString::new(mangled).unwrap())
+        }
+    }
+}
+
+/// The log categories of a setDebugLogging call (FMI 2.0 and 3.0 have the same ones):
+/// the `k`-th a real category name or another string, at most `MAX_LEN`.
+pub(crate) fn categories(cats: &[Str]) -> Vec<Option<CString>> {
+    let names = [
+        "logEvents",
+        "logStatusWarning",
+        "logStatusDiscard",
+        "logStatusError",
+        "logStatusFatal",
+        "logAll",
+    ];
+    cats.iter()
+        .take(MAX_LEN)
+        .enumerate()
+        .map(|(k, s)| s.make(names[k % names.len()]))
+        .collect()
 }

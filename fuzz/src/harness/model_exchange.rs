@@ -5,7 +5,7 @@ use super::*;
 
 impl<M: Model> Harness<M> {
     pub(super) unsafe fn set_time(&mut self, i: u8, t: Real) {
-        let now = self.inst(i).map_or(0.0, |x| x.time);
+        let now = self.insts.time(i);
         let t = t.value(now.max(1e-3));
         // SAFETY: a live instance or NULL.
         if self.check("fmi2SetTime", unsafe { abi::set_time::<M>(self.c(i), t) }) == OK {
