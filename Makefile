@@ -160,7 +160,7 @@ memcheck:
 ## fuzz-replay: every committed input once;
 ## fuzz-ci: fuzz-replay, then FUZZ_CI_SECONDS per target from the corpus (new inputs in
 ## fuzz/target/corpus-ci, the checkout stays clean); any crash fails (fuzz/README.md)
-FUZZ_TARGETS    ?= plant controller
+FUZZ_TARGETS    ?= plant controller plant3 controller3
 FUZZ_SECONDS    ?= 600
 FUZZ_CI_SECONDS ?= 30
 FUZZ_FLAGS      ?= -timeout=10 -rss_limit_mb=2048 -len_control=10 -print_final_stats=1

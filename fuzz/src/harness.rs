@@ -19,6 +19,7 @@ mod model_exchange;
 mod values;
 
 pub(crate) use fmu_state::Slots;
+pub(crate) use lifecycle::{categories, guid_arg};
 
 /// A live instance and the time where its next step starts (`fmi2Component` and
 /// `fmi3Instance` are both `void*`).

@@ -1,6 +1,7 @@
 //! The fuzz harness shared by the targets `plant` and `controller`: decode the input
 //! (with `arbitrary`) into a sequence of FMI 2.0 calls with random arguments and run it
-//! against one FMU.
+//! against one FMU. The FMI 3.0 targets `plant3` and `controller3` are [`fmi3`]'s, built
+//! from the same blocks.
 //!
 //! The calls go to `fmi2_export::abi::<f>::<M>`, the very functions the `#[no_mangle]`
 //! `fmi2*` symbols of the FMU forward to (`export_fmu!` emits
@@ -22,6 +23,7 @@
 
 #![allow(clippy::missing_safety_doc)]
 
+pub mod fmi3;
 mod harness;
 mod ops;
 

@@ -1,0 +1,194 @@
+//! Co-Simulation: fmi3DoStep and its output arguments; and the optional functions this
+//! FMU does not provide (each must fail).
+
+use super::*;
+
+/// The output arguments of fmi3DoStep, as bytes (never read as `bool`).
+#[derive(Default)]
+struct StepOutputs {
+    event: u8,
+    terminate: u8,
+    early: u8,
+    last: f64,
+}
+
+impl<M: Model> Harness<M> {
+    /// 1 to 4 steps of `h` in a row, at the instance's time or at `t`; the next starts at
+    /// `lastSuccessfulTime`. The flags must be bytes 0 or 1, and neither an event nor an
+    /// early return may be reported (the importer allowed neither).
+    pub(super) unsafe fn do_step(&mut self, a: Step3Args) {
+        let (i, c) = (a.step.i, self.c(a.step.i));
+        for _ in 0..=(a.step.steps % 4) {
+            let now = self.insts.time(i);
+            let t = if a.step.at_current {
+                now
+            } else {
+                a.step.t.value(now)
+            };
+            let h = a.step.h.value();
+            let mut o = StepOutputs {
+                last: f64::NAN,
+                ..StepOutputs::default()
+            };
+            // SAFETY: a live instance or NULL, valid output pointers or NULL.
+            let s = unsafe {
+                abi::do_step::<M>(
+                    c,
+                    t,
+                    h,
+                    a.no_set_prior,
+                    or_null(&mut o.event, a.nulls, 0).cast(),
+                    or_null(&mut o.terminate, a.nulls, 1).cast(),
+                    or_null(&mut o.early, a.nulls, 2).cast(),
+                    or_null(&mut o.last, a.nulls, 3),
+                )
+            };
+            let s = self.check("fmi3DoStep", s);
+            if self.trace {
+                let StepOutputs {
+                    event,
+                    terminate,
+                    early,
+                    last,
+                } = o;
+                eprintln!(
+                    "trace:   t = {t}, h = {h}: eventHandlingNeeded = {event}, \
+                    terminateSimulation = {terminate}, earlyReturn = {early}, \
+                    lastSuccessfulTime = {last}"
+                );
+            }
+            let flags = [o.event, o.terminate, o.early];
+            assert_bools(
+                "fmi3DoStep",
+                "eventHandlingNeeded/terminateSimulation/earlyReturn",
+                &flags,
+            );
+            assert_eq!(
+                o.event, 0,
+                "fmi3DoStep: eventHandlingNeeded without Event Mode"
+            );
+            assert_eq!(o.early, 0, "fmi3DoStep: earlyReturn, which was not allowed");
+            if s != OK && s != WARNING {
+                break;
+            }
+            assert!(
+                o.last.is_finite(),
+                "fmi3DoStep returned {s} and lastSuccessfulTime {}",
+                o.last
+            );
+            self.insts.set_time(i, o.last);
+            if o.terminate != 0 {
+                break;
+            }
+        }
+    }
+
+    /// One of the functions of capabilities the model description declares false
+    /// (`a.which`), with arrays of `a.n` elements (or NULL): it must not succeed.
+    pub(super) unsafe fn unsupported(&mut self, a: UnsupportedArgs) {
+        let (vr, _) = self.vr(a.vr, any);
+        let n = a.n as usize % MAX_LEN;
+        let mut b = Buffers {
+            c: self.c(a.i),
+            vr,
+            n,
+            vrs: vec![vr; n],
+            reals: vec![1.0; n],
+            indices: vec![0; n],
+            kinds: vec![0; n],
+            null: a.null,
+        };
+        // SAFETY: a live instance or NULL, arrays of `n` elements or NULL.
+        let (name, s) = unsafe { b.call::<M>(a.which % 10, self.insts.time(a.i)) };
+        let s = self.check(name, s);
+        assert!(
+            s != OK && s != WARNING,
+            "{name}, not provided, returned {s}"
+        );
+    }
+}
+
+/// The arguments of an unsupported function.
+struct Buffers {
+    c: fmi3Instance,
+    vr: u32,
+    n: usize,
+    vrs: Vec<u32>,
+    reals: Vec<f64>,
+    indices: Vec<usize>,
+    kinds: Vec<fmi3DependencyKind>,
+    null: bool,
+}
+
+impl Buffers {
+    /// `v`'s elements, or NULL.
+    fn p<T>(&mut self, v: fn(&mut Self) -> &mut Vec<T>) -> *mut T {
+        match self.null {
+            true => ptr::null_mut(),
+            false => v(self).as_mut_ptr(),
+        }
+    }
+
+    /// Unsupported function `which` (< 10) at time `t`.
+    unsafe fn call<M: Model>(&mut self, which: u8, t: f64) -> (&'static str, fmi3Status) {
+        let (c, vr, n) = (self.c, self.vr, self.n);
+        let vrs = self.p(|b| &mut b.vrs).cast_const();
+        let reals = self.p(|b| &mut b.reals);
+        let indices = self.p(|b| &mut b.indices);
+        let kinds = self.p(|b| &mut b.kinds);
+        let mut n_deps = 0usize;
+        let count = if self.null {
+            ptr::null_mut()
+        } else {
+            &raw mut n_deps
+        };
+        let orders = [1i32; MAX_LEN];
+        // SAFETY: the caller's; every array has `n` elements (or is NULL). `reals` is
+        // both the seed and the sensitivity: the FMU reads neither.
+        unsafe {
+            match which {
+                0 => {
+                    let s = abi::get_number_of_variable_dependencies::<M>(c, vr, count);
+                    ("fmi3GetNumberOfVariableDependencies", s)
+                }
+                1 => {
+                    let deps = self.p(|b| &mut b.vrs);
+                    let s = abi::get_variable_dependencies::<M>(
+                        c, vr, indices, deps, indices, kinds, n,
+                    );
+                    ("fmi3GetVariableDependencies", s)
+                }
+                2 => {
+                    let s =
+                        abi::get_directional_derivative::<M>(c, vrs, n, vrs, n, reals, n, reals, n);
+                    ("fmi3GetDirectionalDerivative", s)
+                }
+                3 => {
+                    let s = abi::get_adjoint_derivative::<M>(c, vrs, n, vrs, n, reals, n, reals, n);
+                    ("fmi3GetAdjointDerivative", s)
+                }
+                4 => (
+                    "fmi3EnterConfigurationMode",
+                    abi::enter_configuration_mode::<M>(c),
+                ),
+                5 => (
+                    "fmi3ExitConfigurationMode",
+                    abi::exit_configuration_mode::<M>(c),
+                ),
+                6 => (
+                    "fmi3EvaluateDiscreteStates",
+                    abi::evaluate_discrete_states::<M>(c),
+                ),
+                7 => ("fmi3EnterStepMode", abi::enter_step_mode::<M>(c)),
+                8 => {
+                    let s = abi::get_output_derivatives::<M>(c, vrs, n, orders.as_ptr(), reals, n);
+                    ("fmi3GetOutputDerivatives", s)
+                }
+                _ => {
+                    let s = abi::activate_model_partition::<M>(c, vr, t);
+                    ("fmi3ActivateModelPartition", s)
+                }
+            }
+        }
+    }
+}
