@@ -23,6 +23,7 @@ mod values;
 
 const OK: fmi3Status = fmi3Status_fmi3OK;
 const WARNING: fmi3Status = fmi3Status_fmi3Warning;
+const DISCARD: fmi3Status = fmi3Status_fmi3Discard;
 const FATAL: fmi3Status = fmi3Status_fmi3Fatal;
 
 struct Harness<M: Model> {

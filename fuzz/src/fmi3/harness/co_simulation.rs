@@ -68,16 +68,19 @@ impl<M: Model> Harness<M> {
                 "fmi3DoStep: eventHandlingNeeded without Event Mode"
             );
             assert_eq!(o.early, 0, "fmi3DoStep: earlyReturn, which was not allowed");
-            if s != OK && s != WARNING {
-                break;
+            let done = s == OK || s == WARNING;
+            if done {
+                assert!(
+                    o.last.is_finite(),
+                    "fmi3DoStep returned {s} and lastSuccessfulTime {}",
+                    o.last
+                );
             }
-            assert!(
-                o.last.is_finite(),
-                "fmi3DoStep returned {s} and lastSuccessfulTime {}",
-                o.last
-            );
-            self.insts.set_time(i, o.last);
-            if o.terminate != 0 {
+            // After a discarded step too: the importer goes on from there.
+            if (done || s == DISCARD) && o.last.is_finite() {
+                self.insts.set_time(i, o.last);
+            }
+            if !done || o.terminate != 0 {
                 break;
             }
         }
