@@ -11,7 +11,9 @@
 use model_description::ModelInfo;
 
 pub use crate::error::{ErrorStatus, ModelError, ModelResult};
+use crate::logging::{Category, Logger, Status};
 use crate::serial::{Reader, Writer};
+use crate::state_machine::Call;
 use crate::table::Table;
 
 /// Parameters of `fmi2SetupExperiment`.
@@ -23,6 +25,87 @@ pub struct Experiment {
     pub start_time: f64,
     /// `stopTime` when `stopTimeDefined`.
     pub stop_time: Option<f64>,
+}
+
+impl Experiment {
+    /// No tolerance, start at 0, no stop time (the experiment before any is set up).
+    pub const NONE: Self = Self {
+        tolerance: None,
+        start_time: 0.0,
+        stop_time: None,
+    };
+}
+
+/// What the layer owns and hands to the model's hooks and computed variables: the
+/// instance's time, its experiment and its logger. A model keeps no copy of them (no
+/// clock, no tolerance of its own): the layer saves and restores them with the FMU state.
+#[derive(Clone, Copy)]
+pub struct Context<'a> {
+    time: f64,
+    experiment: &'a Experiment,
+    logger: Option<(&'a Logger, Call)>,
+}
+
+impl<'a> Context<'a> {
+    /// The context of an instance during the call `call`.
+    #[inline]
+    pub(crate) fn new(
+        time: f64,
+        experiment: &'a Experiment,
+        logger: &'a Logger,
+        call: Call,
+    ) -> Self {
+        Self {
+            time,
+            experiment,
+            logger: Some((logger, call)),
+        }
+    }
+
+    /// A context outside any instance (model-level tests and analyses): this time and
+    /// experiment, and a logger that drops every message.
+    pub fn detached(time: f64, experiment: &'a Experiment) -> Self {
+        Self {
+            time,
+            experiment,
+            logger: None,
+        }
+    }
+
+    /// The instance's current time: in Co-Simulation the last communication point
+    /// reached (a step starts here), in Model Exchange the last `SetTime`; the start time
+    /// before the first.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The experiment (`fmi2SetupExperiment` / `fmi3EnterInitializationMode`).
+    pub fn experiment(&self) -> &Experiment {
+        self.experiment
+    }
+
+    /// Logs `message` under `logEvents`, if the importer enabled it (prefixed with the
+    /// function being executed, as the layer's own messages).
+    pub fn log_event(&self, message: &str) {
+        if let Some((logger, call)) = self.logger
+            && logger.settings.passes(Status::Ok, Category::Events)
+        {
+            logger.log(
+                Status::Ok,
+                Category::Events,
+                &format!("{}: {message}", call.name()),
+            );
+        }
+    }
+}
+
+impl std::fmt::Debug for Context<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Context")
+            .field("time", &self.time)
+            .field("experiment", &self.experiment)
+            .finish_non_exhaustive()
+    }
 }
 
 /// The interface (CS or ME) an instance was created for.
@@ -62,28 +145,28 @@ pub trait Model: Clone + Default + Send + 'static {
         *self = Self::default();
     }
 
-    /// `fmi2SetupExperiment`.
-    fn setup_experiment(&mut self, experiment: Experiment) -> ModelResult;
-
-    /// `fmi2EnterInitializationMode`.
-    fn enter_initialization(&mut self) -> ModelResult {
+    /// `fmi2EnterInitializationMode` / `fmi3EnterInitializationMode` (the experiment is
+    /// set: `ctx.experiment()`).
+    fn enter_initialization(&mut self, _ctx: &Context) -> ModelResult {
         Ok(())
     }
 
-    /// `fmi2ExitInitializationMode`: validate parameters (naming the bad one), compute
-    /// calculated parameters and initial values.
-    fn exit_initialization(&mut self) -> ModelResult;
+    /// `fmi*ExitInitializationMode`: validate what the variables' bounds cannot (naming
+    /// the variable), compute calculated parameters and initial values.
+    fn exit_initialization(&mut self, ctx: &Context) -> ModelResult;
 
     /// Called after `fmi2Set*` changed variables (e.g. to drop a value computed from
     /// the old ones).
     fn changed(&mut self) {}
 
-    /// Co-Simulation: advance from `t` (the FMU's current time, already checked) by `h`
-    /// (> 0 and finite, already checked), inputs held.
-    fn do_step(&mut self, t: f64, h: f64) -> ModelResult;
+    /// Co-Simulation: advance by `h` (> 0 and finite, already checked) from the
+    /// communication point `t` the importer gave, inputs held; `t` is within
+    /// [`crate::TIME_RTOL`] of the FMU's time `ctx.time()`, and the FMU's time is `t + h`
+    /// after the step.
+    fn do_step(&mut self, ctx: &Context, t: f64, h: f64) -> ModelResult;
 
-    /// Model Exchange: set the independent variable.
-    fn set_time(&mut self, _t: f64) -> ModelResult {
+    /// Model Exchange: the independent variable was set (to `ctx.time()`).
+    fn set_time(&mut self, _ctx: &Context) -> ModelResult {
         Ok(())
     }
     /// Model Exchange: copy the continuous states into `x` (`x.len()` = `info().n_states`).
@@ -98,14 +181,15 @@ pub trait Model: Clone + Default + Send + 'static {
             "this model has no Model Exchange interface",
         ))
     }
-    /// Model Exchange: state derivatives into `dx` (`dx.len()` = `info().n_states`).
-    fn get_derivatives(&mut self, _dx: &mut [f64]) -> ModelResult {
+    /// Model Exchange: state derivatives at `ctx.time()` into `dx` (`dx.len()` =
+    /// `info().n_states`).
+    fn get_derivatives(&mut self, _ctx: &Context, _dx: &mut [f64]) -> ModelResult {
         Err(ModelError::error(
             "this model has no Model Exchange interface",
         ))
     }
     /// Model Exchange: event indicators (`z.len()` = `info().n_event_indicators`).
-    fn get_event_indicators(&mut self, _z: &mut [f64]) -> ModelResult {
+    fn get_event_indicators(&mut self, _ctx: &Context, _z: &mut [f64]) -> ModelResult {
         Ok(())
     }
 
@@ -114,8 +198,9 @@ pub trait Model: Clone + Default + Send + 'static {
     fn save_internal(&self, _w: &mut Writer) {}
 
     /// Reads what [`Model::save_internal`] wrote into a model whose variables are
-    /// already restored; must reject (not panic on) anything else.
-    fn load_internal(&mut self, _r: &mut Reader) -> ModelResult {
+    /// already restored (`ctx`: the restored instance's time and experiment); must
+    /// reject (not panic on) anything else.
+    fn load_internal(&mut self, _ctx: &Context, _r: &mut Reader) -> ModelResult {
         Ok(())
     }
 
@@ -128,13 +213,13 @@ pub trait Model: Clone + Default + Send + 'static {
         self.save_internal(&mut w);
     }
 
-    /// Rebuild a model from bytes written by [`Model::serialize`] of the same model;
-    /// rejects (never panics on) anything else.
-    fn deserialize(bytes: &[u8]) -> ModelResult<Self> {
+    /// Rebuild a model from bytes written by [`Model::serialize`] of the same model, in
+    /// the restored instance's context; rejects (never panics on) anything else.
+    fn deserialize(ctx: &Context, bytes: &[u8]) -> ModelResult<Self> {
         let mut r = Reader::new(bytes);
         let mut m = Self::default();
         Self::table().load(&mut m, &mut r)?;
-        m.load_internal(&mut r)?;
+        m.load_internal(ctx, &mut r)?;
         r.finish()?;
         Ok(m)
     }

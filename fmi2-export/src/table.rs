@@ -34,11 +34,12 @@
 //!         stored!(|s, i| s.x[i]));
 //! t.real(Decl::parameter("k", "N/m", "stiffness"), stored!(|s, _| s.k));
 //! t.real(Decl::output("force", "N", "spring force").depends(Depends::On(vec!["x"])),
-//!        Access::Computed(|s, _| Ok(-s.k * s.x[0])));
+//!        Access::Computed(|s, _ctx, _| Ok(-s.k * s.x[0])));
 //! let t = t.finish();
 //! assert_eq!(t.info().vr("force"), Some(3));
 //! let mut s = Spring { x: [0.5, 0.0], k: 2.0 };
-//! assert_eq!(t.get_real(&mut s, 3), Ok(-1.0));
+//! let ctx = fmi2_export::Context::detached(0.0, &fmi2_export::Experiment::NONE);
+//! assert_eq!(t.get_real(&mut s, &ctx, 3), Ok(-1.0));
 //! ```
 
 use std::ops::Range;
@@ -51,6 +52,7 @@ use model_description::{
 
 use crate::access::VariableIndex;
 use crate::error::{ModelError, ModelResult};
+use crate::model::Context;
 use crate::serial::{Reader, Writer};
 
 /// Where a variable's value lives in the model `M`; `T` is its C value type (`f64`,
@@ -69,8 +71,9 @@ pub enum Access<M, T> {
         /// Changes the value.
         set: fn(&mut M, usize, T) -> ModelResult,
     },
-    /// A value the model computes when it is read (never set, not saved).
-    Computed(fn(&mut M, usize) -> ModelResult<T>),
+    /// A value the model computes when it is read (never set, not saved), in the
+    /// instance's [`Context`] (its time, for one).
+    Computed(fn(&mut M, &Context, usize) -> ModelResult<T>),
 }
 
 impl<M, T> Clone for Access<M, T> {
@@ -366,10 +369,10 @@ struct Slot<M, T> {
 
 impl<M, T: Copy> Slot<M, T> {
     #[inline]
-    fn get(&self, m: &mut M) -> ModelResult<T> {
+    fn get(&self, m: &mut M, ctx: &Context) -> ModelResult<T> {
         match self.access {
             Access::Stored { get, .. } => Ok(get(m, self.index)),
-            Access::Computed(get) => get(m, self.index),
+            Access::Computed(get) => get(m, ctx, self.index),
         }
     }
 }
@@ -386,8 +389,8 @@ impl<M, T: Copy> Slots<M, T> {
         }
     }
     #[inline]
-    fn get(&self, base: BaseType, m: &mut M, vr: u32) -> ModelResult<T> {
-        self.slot(base, vr)?.get(m)
+    fn get(&self, base: BaseType, m: &mut M, ctx: &Context, vr: u32) -> ModelResult<T> {
+        self.slot(base, vr)?.get(m, ctx)
     }
     #[inline]
     fn set(&self, base: BaseType, m: &mut M, vr: u32, value: T) -> ModelResult {
@@ -708,30 +711,30 @@ impl<M: 'static> Table<M> {
         })
     }
 
-    /// `fmi2GetReal` of one value reference.
+    /// `fmi2GetReal` of one value reference, in `ctx`.
     #[inline]
-    pub fn get_real(&self, m: &mut M, vr: u32) -> ModelResult<f64> {
-        self.reals.get(BaseType::Real, m, vr)
+    pub fn get_real(&self, m: &mut M, ctx: &Context, vr: u32) -> ModelResult<f64> {
+        self.reals.get(BaseType::Real, m, ctx, vr)
     }
     /// `fmi2SetReal` of one value reference.
     #[inline]
     pub fn set_real(&self, m: &mut M, vr: u32, value: f64) -> ModelResult {
         self.reals.set(BaseType::Real, m, vr, value)
     }
-    /// `fmi2GetInteger` of one value reference (Integers and Enumerations).
+    /// `fmi2GetInteger` of one value reference (Integers and Enumerations), in `ctx`.
     #[inline]
-    pub fn get_integer(&self, m: &mut M, vr: u32) -> ModelResult<i32> {
-        self.integers.get(BaseType::Integer, m, vr)
+    pub fn get_integer(&self, m: &mut M, ctx: &Context, vr: u32) -> ModelResult<i32> {
+        self.integers.get(BaseType::Integer, m, ctx, vr)
     }
     /// `fmi2SetInteger` of one value reference.
     #[inline]
     pub fn set_integer(&self, m: &mut M, vr: u32, value: i32) -> ModelResult {
         self.integers.set(BaseType::Integer, m, vr, value)
     }
-    /// `fmi2GetBoolean` of one value reference.
+    /// `fmi2GetBoolean` of one value reference, in `ctx`.
     #[inline]
-    pub fn get_boolean(&self, m: &mut M, vr: u32) -> ModelResult<bool> {
-        self.booleans.get(BaseType::Boolean, m, vr)
+    pub fn get_boolean(&self, m: &mut M, ctx: &Context, vr: u32) -> ModelResult<bool> {
+        self.booleans.get(BaseType::Boolean, m, ctx, vr)
     }
     /// `fmi2SetBoolean` of one value reference.
     #[inline]

@@ -22,7 +22,7 @@ use flexrobot_control::lqr_design::DesignConfiguration;
 use flexrobot_control::trajectory::{Desired, paper_trajectory};
 use fmi2_export::serial::{Reader, Writer};
 use fmi2_export::table::Table;
-use fmi2_export::{Experiment, Model, ModelError, ModelResult};
+use fmi2_export::{Context, Model, ModelError, ModelResult};
 use numerics::integrate::{Integrator, Method, Tolerances};
 
 /// Step of the RK4 integration of the (linear, slow) hybrid generator within a step [s].
@@ -70,6 +70,8 @@ impl From<ModeItem> for Mode {
 /// One evaluation of the law: the command and what it was computed with.
 #[derive(Clone, Copy, Debug)]
 struct Evaluation {
+    /// The time it is for.
+    t: f64,
     command: Command,
     desired: Desired,
     /// The (re-anchored) hybrid state.
@@ -95,8 +97,6 @@ pub struct IfsmController {
     sample_time: f64,
     /// The size of the last `fmi2DoStep` \[s\] (0 before the first).
     last_step: f64,
-    /// Current time (start of the next step).
-    time: f64,
     /// Hybrid generator state [e_h, ė_h].
     z: Hybrid,
     /// Designed at exit-initialisation from the parameters (a function of them only).
@@ -119,7 +119,6 @@ impl Default for IfsmController {
             eh_from_state: true,
             sample_time: 0.0,
             last_step: 0.0,
-            time: 0.0,
             z: Hybrid::zeros(),
             controller: None,
             cached: None,
@@ -183,15 +182,22 @@ impl IfsmController {
         }
     }
 
-    /// The hybrid state at the current time ([`Self::z_at`]).
-    fn z_now(&self) -> Hybrid {
-        self.reference().1
+    /// The hybrid state at the FMU's time `t` ([`Self::z_at`]).
+    fn z_now(&self, t: f64) -> Hybrid {
+        self.reference(t).1
     }
 
-    /// The desired trajectory and the hybrid state ([`Self::z_at`]) at the current time.
-    fn reference(&self) -> (Desired, Hybrid) {
-        let desired = self.desired(self.time);
+    /// The desired trajectory and the hybrid state ([`Self::z_at`]) at the FMU's time `t`.
+    fn reference(&self, t: f64) -> (Desired, Hybrid) {
+        let desired = self.desired(t);
         (desired, self.z_at(&desired))
+    }
+
+    /// The evaluation of the law cached for the FMU's time `t` (bit for bit), if any.
+    fn cached_at(&self, t: f64) -> Option<&Evaluation> {
+        self.cached
+            .as_ref()
+            .filter(|e| e.t.to_bits() == t.to_bits())
     }
 
     /// The hold the command is computed for: `sample_time`, or the last step.
@@ -232,8 +238,9 @@ impl IfsmController {
         Ok(g.t_fixed())
     }
 
-    fn command(&mut self) -> ModelResult<Command> {
-        if let Some(e) = self.cached {
+    /// The law at the FMU's time `t` (the instance's, from the layer).
+    fn command(&mut self, t: f64) -> ModelResult<Command> {
+        if let Some(e) = self.cached_at(t) {
             return Ok(e.command);
         }
         // The designed controller (by reference: it is large), or during initialisation
@@ -246,7 +253,7 @@ impl IfsmController {
                 &designed
             }
         };
-        let (desired, z) = self.reference();
+        let (desired, z) = self.reference(t);
         let cmd = c
             .command_held(&self.y, &desired, &z, self.hold())
             .ok_or_else(|| {
@@ -254,12 +261,12 @@ impl IfsmController {
             })?;
         if let Some(i) = cmd.torques().iter().position(|v| !v.is_finite()) {
             return Err(ModelError::error(format!(
-                "the command {} is not finite at t = {} s",
+                "the command {} is not finite at t = {t} s",
                 ["tau0", "tau_m1", "tau_m2"][i],
-                self.time
             )));
         }
         self.cached = Some(Evaluation {
+            t,
             command: cmd,
             desired,
             z,
@@ -347,29 +354,27 @@ impl Model for IfsmController {
         self.cached = None;
     }
 
-    fn setup_experiment(&mut self, experiment: Experiment) -> ModelResult {
-        self.cached = None;
-        self.time = experiment.start_time;
-        Ok(())
-    }
-
-    fn exit_initialization(&mut self) -> ModelResult {
+    fn exit_initialization(&mut self, ctx: &Context) -> ModelResult {
         self.cached = None;
         let c = self.design()?;
         if self.sample_time > 0.0 {
             Self::check_step(&c, "sample_time", self.sample_time)?;
         }
-        self.z = Controller::initial_hybrid(&self.y, &self.desired(self.time), self.eh_from_state);
+        let desired = self.desired(ctx.time());
+        self.z = Controller::initial_hybrid(&self.y, &desired, self.eh_from_state);
         self.controller = Some(c);
         Ok(())
     }
 
-    fn do_step(&mut self, t: f64, h: f64) -> ModelResult {
-        // The step starts where the outputs at t were computed from (re-anchored if so).
-        let (d0, z0) = match self.cached.take() {
+    fn do_step(&mut self, ctx: &Context, t: f64, h: f64) -> ModelResult {
+        // The step starts where the outputs at the FMU's time were computed from
+        // (re-anchored if so).
+        let now = ctx.time();
+        let (d0, z0) = match self.cached_at(now) {
             Some(e) => (e.desired, e.z),
-            None => self.reference(),
+            None => self.reference(now),
         };
+        self.cached = None;
         let c = self
             .controller
             .as_ref()
@@ -379,7 +384,7 @@ impl Model for IfsmController {
             let y = self.y;
             // q_d at the last stage's time (RK4 asks for t, t + h/2 twice, t + h); d0 is
             // q_d at the FMU's time, which t matches to TIME_RTOL.
-            let mut last = (self.time, d0);
+            let mut last = (now, d0);
             let rhs = |tt: f64, z: &Hybrid| {
                 if tt != last.0 {
                     last = (tt, self.desired(tt));
@@ -394,20 +399,17 @@ impl Model for IfsmController {
             })?;
             self.z = z1;
         }
-        self.time = t + h;
         self.last_step = h;
         Ok(())
     }
 
     fn save_internal(&self, w: &mut Writer) {
-        w.f64(self.time);
         w.f64(self.last_step);
         w.f64s(self.z.as_slice());
         w.bool(self.controller.is_some());
     }
 
-    fn load_internal(&mut self, r: &mut Reader) -> ModelResult {
-        self.time = r.f64()?;
+    fn load_internal(&mut self, _ctx: &Context, r: &mut Reader) -> ModelResult {
         self.last_step = r.f64()?;
         if !(self.last_step.is_finite() && self.last_step >= 0.0) {
             return Err(ModelError::error(format!(
@@ -442,7 +444,8 @@ mod tests {
         let vr = |name| IfsmController::info().vr(name).unwrap();
         let mut c = IfsmController::default();
         // The tuned defaults (gamma1 110, beta1 3, gamma2 1.5, beta2 6): Eq. (35) gives 3.939 s.
-        let t_fixed = table.get_real(&mut c, vr("T_fixed")).unwrap();
+        let ctx = Context::detached(0.0, &fmi2_export::Experiment::NONE);
+        let t_fixed = table.get_real(&mut c, &ctx, vr("T_fixed")).unwrap();
         assert!((t_fixed - 3.9390).abs() < 5e-4, "{t_fixed}");
         // The paper's printed gains: 3.2958 s.
         for (name, v) in [
@@ -453,7 +456,7 @@ mod tests {
         ] {
             table.set_real(&mut c, vr(name), v).unwrap();
         }
-        let t_fixed = table.get_real(&mut c, vr("T_fixed")).unwrap();
+        let t_fixed = table.get_real(&mut c, &ctx, vr("T_fixed")).unwrap();
         assert!((t_fixed - 3.2958).abs() < 5e-5, "{t_fixed}");
     }
 
@@ -520,12 +523,12 @@ mod tests {
         for bad in [f64::NAN, -1e-3, f64::INFINITY] {
             let mut bytes = Vec::new();
             let mut w = Writer::new(&mut bytes);
-            w.f64(m.time);
             w.f64(bad);
             w.f64s(m.z.as_slice());
             w.bool(false);
             let mut loaded = IfsmController::default();
-            let e = loaded.load_internal(&mut Reader::new(&bytes)).unwrap_err();
+            let ctx = Context::detached(0.0, &fmi2_export::Experiment::NONE);
+            let e = (loaded.load_internal(&ctx, &mut Reader::new(&bytes))).unwrap_err();
             assert!(e.message.contains("is not a step"), "{bad}: {}", e.message);
         }
     }

@@ -72,15 +72,15 @@ fn diagnostics(t: &mut TableBuilder<IfsmController>) {
             .into_iter()
             .zip(REF[0])
             .map(|(d, r)| d.depends(Depends::On(vec![r]))),
-        Access::Computed(|c, i| Ok(c.command()?.q_desired[i])),
+        Access::Computed(|c, ctx, i| Ok(c.command(ctx.time())?.q_desired[i])),
     );
     t.reals(
         out(["e0", "e1", "e2"], "rad", "tracking error e = q - q_d"),
-        Access::Computed(|c, i| Ok(c.command()?.e[i])),
+        Access::Computed(|c, ctx, i| Ok(c.command(ctx.time())?.e[i])),
     );
     t.reals(
         out(["qh0", "qh1", "qh2"], "rad", QH),
-        Access::Computed(|c, i| Ok(c.command()?.qh[i])),
+        Access::Computed(|c, ctx, i| Ok(c.command(ctx.time())?.qh[i])),
     );
     t.reals(
         out(
@@ -88,7 +88,7 @@ fn diagnostics(t: &mut TableBuilder<IfsmController>) {
             "rad/s",
             "sliding variable on e_r = q - q_h",
         ),
-        Access::Computed(|c, i| Ok(c.command()?.s[i])),
+        Access::Computed(|c, ctx, i| Ok(c.command(ctx.time())?.s[i])),
     );
     t.reals(
         out(
@@ -96,7 +96,7 @@ fn diagnostics(t: &mut TableBuilder<IfsmController>) {
             "rad/s2",
             "virtual force F of Eq. (42) (0 for the -NV laws)",
         ),
-        Access::Computed(|c, i| Ok(c.command()?.force[i])),
+        Access::Computed(|c, ctx, i| Ok(c.command(ctx.time())?.force[i])),
     );
 }
 
@@ -337,7 +337,7 @@ fn declare() -> Table<IfsmController> {
     );
     t.reals(
         TORQUES.map(|(n, d)| Decl::output(n, "N.m", d).depends(Depends::Inputs)),
-        Access::Computed(|c, i| Ok(c.command()?.torques()[i])),
+        Access::Computed(|c, ctx, i| Ok(c.command(ctx.time())?.torques()[i])),
     );
     diagnostics(&mut t);
     t.reals(
@@ -349,7 +349,7 @@ fn declare() -> Table<IfsmController> {
                 Decl::local,
                 HYBRID,
             )),
-        Access::Computed(|c, i| Ok(c.z_now()[i])),
+        Access::Computed(|c, ctx, i| Ok(c.z_now(ctx.time())[i])),
     );
     t.reals(
         SPECS.map(|s| Decl::parameter(nominal_name(s.name), s.unit, s.description).positive()),
@@ -358,7 +358,7 @@ fn declare() -> Table<IfsmController> {
     gains(&mut t);
     t.real(
         Decl::calculated_parameter("T_fixed", "s", T_FIXED),
-        Access::Computed(|c, _| c.t_fixed()),
+        Access::Computed(|c, _, _| c.t_fixed()),
     );
     t.real(
         Decl::parameter("sample_time", "s", SAMPLE_TIME).non_negative(),
@@ -366,7 +366,7 @@ fn declare() -> Table<IfsmController> {
     );
     t.real(
         Decl::calculated_parameter("max_step", "s", MAX_STEP),
-        Access::Computed(|c, _| c.max_step()),
+        Access::Computed(|c, _, _| c.max_step()),
     );
     t.enumeration(
         Decl::parameter("mode", "", "control law"),

@@ -15,7 +15,7 @@ use flexrobot::state::{COORDINATES, N_DOF, N_STATES, initial_state};
 use flexrobot::{Inputs, Params, Robot, State};
 use fmi2_export::serial::{Reader, Writer};
 use fmi2_export::table::Table;
-use fmi2_export::{Experiment, Model, ModelError, ModelResult};
+use fmi2_export::{Context, Experiment, Model, ModelError, ModelResult};
 use numerics::integrate::{ConfigError, IntegrateError, Integrator, Method, Tolerances};
 
 fmi2_export::choice! {
@@ -43,8 +43,6 @@ pub struct Plant {
     rtol: f64,
     atol: f64,
     rk4_step: f64,
-    /// `fmi2SetupExperiment`'s tolerance, when defined.
-    experiment_tolerance: Option<f64>,
     /// Built at exit-initialisation from the validated parameters.
     running: Option<Running>,
 }
@@ -89,7 +87,6 @@ impl Default for Plant {
             rtol: variables::DEFAULT_RTOL,
             atol: variables::DEFAULT_ATOL,
             rk4_step: variables::DEFAULT_RK4_STEP,
-            experiment_tolerance: None,
             running: None,
         }
     }
@@ -129,9 +126,10 @@ impl Plant {
         }
     }
 
-    /// The integrator the settings describe, naming the first invalid setting.
-    fn stepper(&self) -> ModelResult<Integrator<N_STATES>> {
-        let rtol = self.experiment_tolerance.unwrap_or(self.rtol);
+    /// The integrator the settings describe, naming the first invalid setting; the
+    /// experiment's tolerance, if it has one, overrides `rtol`.
+    fn stepper(&self, experiment: &Experiment) -> ModelResult<Integrator<N_STATES>> {
+        let rtol = experiment.tolerance.unwrap_or(self.rtol);
         let tolerances = Tolerances::new(rtol, self.atol).map_err(|e| {
             let name = match e {
                 ConfigError::InvalidRtol(_) => "rtol (or fmi2SetupExperiment's tolerance)",
@@ -159,14 +157,9 @@ impl Model for Plant {
         variables::table()
     }
 
-    fn setup_experiment(&mut self, experiment: Experiment) -> ModelResult {
-        self.experiment_tolerance = experiment.tolerance;
-        Ok(())
-    }
-
-    fn exit_initialization(&mut self) -> ModelResult {
+    fn exit_initialization(&mut self, ctx: &Context) -> ModelResult {
         let robot = self.robot()?;
-        let stepper = self.stepper()?;
+        let stepper = self.stepper(ctx.experiment())?;
         robot
             .check_domain(&self.y)
             .map_err(|e| ModelError::error(format!("invalid initial state: {e}")))?;
@@ -178,7 +171,7 @@ impl Model for Plant {
         Ok(())
     }
 
-    fn do_step(&mut self, t: f64, h: f64) -> ModelResult {
+    fn do_step(&mut self, _ctx: &Context, t: f64, h: f64) -> ModelResult {
         let u = self.inputs();
         let Running {
             robot,
@@ -232,14 +225,12 @@ impl Model for Plant {
         Ok(())
     }
 
-    fn get_derivatives(&mut self, dx: &mut [f64]) -> ModelResult {
+    fn get_derivatives(&mut self, _ctx: &Context, dx: &mut [f64]) -> ModelResult {
         dx.copy_from_slice(self.derivative()?.as_slice());
         Ok(())
     }
 
     fn save_internal(&self, w: &mut Writer) {
-        w.bool(self.experiment_tolerance.is_some());
-        w.f64(self.experiment_tolerance.unwrap_or(0.0));
         w.bool(self.running.is_some());
         let carried = self
             .running
@@ -249,15 +240,12 @@ impl Model for Plant {
         w.f64(carried.unwrap_or(0.0));
     }
 
-    fn load_internal(&mut self, r: &mut Reader) -> ModelResult {
-        let has_tolerance = r.bool()?;
-        let tolerance = r.f64()?;
-        self.experiment_tolerance = has_tolerance.then_some(tolerance);
+    fn load_internal(&mut self, ctx: &Context, r: &mut Reader) -> ModelResult {
         let running = r.bool()?;
         let has_carried = r.bool()?;
         let carried = r.f64()?;
         if running {
-            self.exit_initialization()?;
+            self.exit_initialization(ctx)?;
             if let Some(running) = self.running.as_mut() {
                 running
                     .stepper
@@ -277,6 +265,11 @@ mod tests {
 
     fn vr(name: &str) -> u32 {
         Plant::info().vr(name).unwrap()
+    }
+
+    /// A context at time 0 without a tolerance (the plant's own rtol holds).
+    fn ctx() -> Context<'static> {
+        Context::detached(0.0, &Experiment::NONE)
     }
 
     fn set(p: &mut Plant, name: &str, value: f64) {
@@ -330,13 +323,13 @@ mod tests {
         let mut p = Plant::default();
         set(&mut p, "delta11", 0.01);
         set(&mut p, "q0_dot", 0.2);
-        p.exit_initialization().unwrap();
-        p.do_step(0.0, 0.01).unwrap();
+        p.exit_initialization(&ctx()).unwrap();
+        p.do_step(&ctx(), 0.0, 0.01).unwrap();
         let mut dx = [0.0; N_STATES];
-        p.get_derivatives(&mut dx).unwrap();
+        p.get_derivatives(&ctx(), &mut dx).unwrap();
         let derivatives = Plant::info().structure.derivatives.clone();
         for (d, expected) in derivatives.iter().zip(dx) {
-            let got = Plant::table().get_real(&mut p, d.vr).unwrap();
+            let got = Plant::table().get_real(&mut p, &ctx(), d.vr).unwrap();
             assert_eq!(got.to_bits(), expected.to_bits(), "vr {}", d.vr);
         }
     }
@@ -345,16 +338,16 @@ mod tests {
     fn serialised_state_round_trips_and_truncation_is_rejected() {
         let mut p = Plant::default();
         set(&mut p, "k_b", 400.0);
-        p.exit_initialization().unwrap();
+        p.exit_initialization(&ctx()).unwrap();
         set(&mut p, "tau0", 1.5);
-        p.do_step(0.0, 0.01).unwrap();
+        p.do_step(&ctx(), 0.0, 0.01).unwrap();
         let mut bytes = Vec::new();
         p.serialize(&mut bytes);
-        let mut q = Plant::deserialize(&bytes).unwrap();
-        p.do_step(0.01, 0.01).unwrap();
-        q.do_step(0.01, 0.01).unwrap();
+        let mut q = Plant::deserialize(&ctx(), &bytes).unwrap();
+        p.do_step(&ctx(), 0.01, 0.01).unwrap();
+        q.do_step(&ctx(), 0.01, 0.01).unwrap();
         assert_eq!(p.y, q.y);
-        assert!(Plant::deserialize(&bytes[..bytes.len() - 1]).is_err());
+        assert!(Plant::deserialize(&ctx(), &bytes[..bytes.len() - 1]).is_err());
     }
 
     #[test]
@@ -363,14 +356,14 @@ mod tests {
         // restored from `a`'s serialised state before every step, so it evaluates afresh.
         let mut a = Plant::default();
         set(&mut a, "delta11", 0.01);
-        a.exit_initialization().unwrap();
+        a.exit_initialization(&ctx()).unwrap();
         for k in 0..20 {
             if k == 10 {
                 set(&mut a, "tau_m1", 0.5);
             }
             let mut bytes = Vec::new();
             a.serialize(&mut bytes);
-            let mut b = Plant::deserialize(&bytes).unwrap();
+            let mut b = Plant::deserialize(&ctx(), &bytes).unwrap();
             let reused = |p: &Plant| {
                 let r = p.running.as_ref().unwrap();
                 let stage = r.last_stage.as_ref();
@@ -381,8 +374,8 @@ mod tests {
             assert_eq!(reused(&a), k != 0 && k != 10, "step {k}");
             assert!(!reused(&b));
             let t = k as f64 * 1e-3;
-            a.do_step(t, 1e-3).unwrap();
-            b.do_step(t, 1e-3).unwrap();
+            a.do_step(&ctx(), t, 1e-3).unwrap();
+            b.do_step(&ctx(), t, 1e-3).unwrap();
             assert_eq!(a.y.map(f64::to_bits), b.y.map(f64::to_bits), "step {k}");
         }
     }
@@ -391,7 +384,9 @@ mod tests {
     fn reading_energy_before_initialisation_reports_a_bad_parameter() {
         let mut p = Plant::default();
         set(&mut p, "m0", -40.0);
-        let err = Plant::table().get_real(&mut p, vr("energy")).unwrap_err();
+        let err = Plant::table()
+            .get_real(&mut p, &ctx(), vr("energy"))
+            .unwrap_err();
         assert!(err.message.contains("m0"), "{}", err.message);
     }
 

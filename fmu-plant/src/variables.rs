@@ -98,7 +98,7 @@ fn declare() -> Table<Plant> {
                 .derivative_of(c.name)
                 .depends(Depends::On(vec![c.rate]))
         }),
-        Access::Computed(|p, i| Ok(p.y[N_DOF + i])),
+        Access::Computed(|p, _, i| Ok(p.y[N_DOF + i])),
     );
     t.reals(
         COORDINATES.iter().map(|c| {
@@ -106,13 +106,13 @@ fn declare() -> Table<Plant> {
                 .derivative_of(c.rate)
                 .depends(Depends::StatesAndInputs)
         }),
-        Access::Computed(|p, i| Ok(p.derivative()?[N_DOF + i])),
+        Access::Computed(|p, _, i| Ok(p.derivative()?[N_DOF + i])),
     );
     t.reals(
         DEFLECTIONS.map(|(name, unit, d, of)| {
             Decl::output(name, unit, d).depends(Depends::On(of.to_vec()))
         }),
-        Access::Computed(|p, i| {
+        Access::Computed(|p, _, i| {
             let (sigma, sigma_dot) = joint_deflection(&p.y);
             Ok([sigma, sigma_dot].as_flattened()[i])
         }),
@@ -120,7 +120,7 @@ fn declare() -> Table<Plant> {
     let energy = Decl::output("energy", "J", "total mechanical energy (kinetic + elastic)");
     t.real(
         energy.depends(Depends::States),
-        Access::Computed(|p, _| Ok(p.robot()?.energy(&p.y))),
+        Access::Computed(|p, _, _| Ok(p.robot()?.energy(&p.y))),
     );
     t.reals(
         INPUTS.map(|(name, d)| Decl::input(name, "N.m", d)),

@@ -8,7 +8,7 @@ use std::sync::LazyLock;
 
 use fmi2_export::stored;
 use fmi2_export::table::{Access, Decl, Depends, Identity, Table};
-use fmi2_export::{Experiment, Model, ModelError, ModelResult};
+use fmi2_export::{Context, Model, ModelError, ModelResult};
 use model_description::DefaultExperiment;
 
 /// The variables, one row each (value references follow the order of declaration).
@@ -36,12 +36,12 @@ static TABLE: LazyLock<Table<Oscillator>> = LazyLock::new(|| {
     let der_x = Decl::local("der(x)", "m/s", "derivative of x").derivative_of("x");
     t.real(
         der_x.depends(Depends::On(vec!["v"])),
-        Access::Computed(|o, _| Ok(o.x[1])),
+        Access::Computed(|o, _, _| Ok(o.x[1])),
     );
     let der_v = Decl::local("der(v)", "m/s2", "acceleration").derivative_of("v");
     t.real(
         der_v.depends(Depends::StatesAndInputs),
-        Access::Computed(|o, _| Ok(o.rhs(o.x)[1])),
+        Access::Computed(|o, _, _| Ok(o.rhs(o.x)[1])),
     );
     t.real(
         Decl::parameter("k", "N/m", "spring stiffness"),
@@ -58,7 +58,7 @@ static TABLE: LazyLock<Table<Oscillator>> = LazyLock::new(|| {
     );
     t.real(
         Decl::calculated_parameter("omega", "rad/s", "undamped natural frequency sqrt(k/m)"),
-        Access::Computed(|o, _| Ok((o.k / o.m).sqrt())),
+        Access::Computed(|o, _, _| Ok((o.k / o.m).sqrt())),
     );
     let x_max = Decl::parameter("x_max", "m", "position bound of the discard check");
     t.real(x_max.tunable(), stored!(|o, _| o.x_max));
@@ -146,11 +146,7 @@ impl Model for Oscillator {
         &TABLE
     }
 
-    fn setup_experiment(&mut self, _experiment: Experiment) -> ModelResult {
-        Ok(())
-    }
-
-    fn exit_initialization(&mut self) -> ModelResult {
+    fn exit_initialization(&mut self, _ctx: &Context) -> ModelResult {
         if self.m <= 0.0 {
             return Err(ModelError::error(format!(
                 "parameter m = {} must be positive",
@@ -172,7 +168,7 @@ impl Model for Oscillator {
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, h: f64) -> ModelResult {
+    fn do_step(&mut self, _ctx: &Context, _t: f64, h: f64) -> ModelResult {
         assert!(
             self.substeps >= 1,
             "substeps = {} must be >= 1",
@@ -209,7 +205,7 @@ impl Model for Oscillator {
         Ok(())
     }
 
-    fn get_derivatives(&mut self, dx: &mut [f64]) -> ModelResult {
+    fn get_derivatives(&mut self, _ctx: &Context, dx: &mut [f64]) -> ModelResult {
         dx.copy_from_slice(&self.rhs(self.x));
         Ok(())
     }

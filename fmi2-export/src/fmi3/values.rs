@@ -11,7 +11,7 @@ use model_description::{BaseType, FMI3_TIME_VR, Kind, Variable};
 use crate::access::VariableIndex;
 use crate::error::ModelResult;
 use crate::instance::values::{self as v2, Found, ValueType};
-use crate::model::{Interface, Model};
+use crate::model::{Context, Interface, Model};
 use crate::state_machine::State;
 
 /// The FMI 3.0 type name of a table variable.
@@ -133,8 +133,8 @@ impl<M: Model> ValueType<M> for Float64 {
     fn time(t: f64) -> Option<f64> {
         Some(t)
     }
-    fn get(model: &mut M, vr: u32) -> ModelResult<f64> {
-        <v2::Real as ValueType<M>>::get(model, vr)
+    fn get(model: &mut M, ctx: &Context, vr: u32) -> ModelResult<f64> {
+        <v2::Real as ValueType<M>>::get(model, ctx, vr)
     }
     fn set(model: &mut M, vr: u32, value: f64) -> ModelResult {
         <v2::Real as ValueType<M>>::set(model, vr, value)
@@ -152,8 +152,8 @@ impl<M: Model> ValueType<M> for Int32 {
     type C = i32;
     const BASE: BaseType = BaseType::Integer;
     fmi3_lookup!();
-    fn get(model: &mut M, vr: u32) -> ModelResult<i32> {
-        <v2::Integer as ValueType<M>>::get(model, vr)
+    fn get(model: &mut M, ctx: &Context, vr: u32) -> ModelResult<i32> {
+        <v2::Integer as ValueType<M>>::get(model, ctx, vr)
     }
     fn set(model: &mut M, vr: u32, value: i32) -> ModelResult {
         <v2::Integer as ValueType<M>>::set(model, vr, value)
@@ -164,8 +164,8 @@ impl<M: Model> ValueType<M> for Int64 {
     type C = i64;
     const BASE: BaseType = BaseType::Integer;
     fmi3_lookup!();
-    fn get(model: &mut M, vr: u32) -> ModelResult<i64> {
-        <v2::Integer as ValueType<M>>::get(model, vr).map(i64::from)
+    fn get(model: &mut M, ctx: &Context, vr: u32) -> ModelResult<i64> {
+        <v2::Integer as ValueType<M>>::get(model, ctx, vr).map(i64::from)
     }
     /// Only values [`Self::check_set`] accepted: items, so within `i32`.
     fn set(model: &mut M, vr: u32, value: i64) -> ModelResult {
@@ -187,8 +187,8 @@ impl<M: Model> ValueType<M> for Boolean {
     type C = u8;
     const BASE: BaseType = BaseType::Boolean;
     fmi3_lookup!();
-    fn get(model: &mut M, vr: u32) -> ModelResult<u8> {
-        M::table().get_boolean(model, vr).map(u8::from)
+    fn get(model: &mut M, ctx: &Context, vr: u32) -> ModelResult<u8> {
+        M::table().get_boolean(model, ctx, vr).map(u8::from)
     }
     fn set(model: &mut M, vr: u32, value: u8) -> ModelResult {
         M::table().set_boolean(model, vr, value != 0)

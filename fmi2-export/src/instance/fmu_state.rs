@@ -20,7 +20,7 @@ use model_description::hash::fnv1a64;
 
 use super::{Fault, Instance, LayerState, Outcome};
 use crate::error::ModelResult;
-use crate::model::{Experiment, Interface, Model};
+use crate::model::{Context, Experiment, Interface, Model};
 use crate::serial::{Reader, Writer};
 use crate::state_machine::State;
 
@@ -144,7 +144,8 @@ impl<M: Model> Instance<M> {
                 layer.state, layer.interface
             )));
         }
-        let model = M::deserialize(model)
+        let ctx = Context::new(layer.time, &layer.experiment, &self.logger, self.current);
+        let model = M::deserialize(&ctx, model)
             .map_err(|e| fail(&format!("the model rejected its data: {}", e.message)))?;
         Ok(Snapshot {
             tag: SNAPSHOT_TAG,

@@ -4,7 +4,7 @@ use std::ffi::CStr;
 
 use super::{Fault, Instance, LayerState, Outcome};
 use crate::logging::{Category, Logger, Status};
-use crate::model::{Experiment, Interface, Model};
+use crate::model::{Context, Experiment, Interface, Model};
 use crate::state_machine::{State, Version};
 use crate::uri::resource_path;
 
@@ -153,8 +153,6 @@ impl<M: Model> Instance<M> {
                 "tolerance {tol} is not a positive number"
             )));
         }
-        let r = self.model.setup_experiment(experiment);
-        self.hook(r)?;
         self.layer.experiment = experiment;
         self.layer.time = start_time;
         Ok(())
@@ -162,7 +160,13 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization(&mut self) -> Outcome {
-        let r = self.model.enter_initialization();
+        let ctx = Context::new(
+            self.layer.time,
+            &self.layer.experiment,
+            &self.logger,
+            self.current,
+        );
+        let r = self.model.enter_initialization(&ctx);
         self.hook(r)?;
         self.enter(State::InitializationMode);
         Ok(())
@@ -170,7 +174,13 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2ExitInitializationMode`: Step Complete (CS) or Event Mode (ME).
     pub fn exit_initialization(&mut self) -> Outcome {
-        let r = self.model.exit_initialization();
+        let ctx = Context::new(
+            self.layer.time,
+            &self.layer.experiment,
+            &self.logger,
+            self.current,
+        );
+        let r = self.model.exit_initialization(&ctx);
         self.hook(r)?;
         self.enter(match self.interface() {
             Interface::CoSimulation => State::StepComplete,

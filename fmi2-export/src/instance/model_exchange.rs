@@ -5,7 +5,7 @@ use fmi_sys::fmi2;
 
 use super::{Fault, Instance, Outcome};
 use crate::error::ModelResult;
-use crate::model::Model;
+use crate::model::{Context, Model};
 use crate::state_machine::State;
 
 impl<M: Model> Instance<M> {
@@ -14,10 +14,10 @@ impl<M: Model> Instance<M> {
         if !t.is_finite() {
             return Err(Fault::error(format!("time {t} is not finite")));
         }
-        let r = self.model.set_time(t);
-        self.hook(r)?;
         self.layer.time = t;
-        Ok(())
+        let ctx = Context::new(t, &self.layer.experiment, &self.logger, self.current);
+        let r = self.model.set_time(&ctx);
+        self.hook(r)
     }
 
     /// `fmi2EnterEventMode`.
@@ -53,10 +53,16 @@ impl<M: Model> Instance<M> {
         what: &str,
         n: usize,
         expected: usize,
-        hook: impl FnOnce(&mut M) -> ModelResult,
+        hook: impl FnOnce(&mut M, &Context) -> ModelResult,
     ) -> Outcome {
         self.check_len(what, n, expected)?;
-        let r = hook(&mut self.model);
+        let ctx = Context::new(
+            self.layer.time,
+            &self.layer.experiment,
+            &self.logger,
+            self.current,
+        );
+        let r = hook(&mut self.model, &ctx);
         self.hook(r)
     }
 
@@ -65,14 +71,14 @@ impl<M: Model> Instance<M> {
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
             return Err(Fault::error(format!("x[{i}] = {} is not finite", x[i])));
         }
-        self.vector_hook("nx", x.len(), M::info().n_states, |m| {
+        self.vector_hook("nx", x.len(), M::info().n_states, |m, _| {
             m.set_continuous_states(x)
         })
     }
 
     /// `fmi2GetContinuousStates`.
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Outcome {
-        self.vector_hook("nx", x.len(), M::info().n_states, |m| {
+        self.vector_hook("nx", x.len(), M::info().n_states, |m, _| {
             m.get_continuous_states(x)
         })
     }
@@ -80,8 +86,8 @@ impl<M: Model> Instance<M> {
     /// `fmi2GetDerivatives`; a derivative the model computed that is not finite is an
     /// error naming it, never a value (as for `fmi2GetReal`).
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Outcome {
-        self.vector_hook("nx", dx.len(), M::info().n_states, |m| {
-            m.get_derivatives(dx)
+        self.vector_hook("nx", dx.len(), M::info().n_states, |m, ctx| {
+            m.get_derivatives(ctx, dx)
         })?;
         if let Some(i) = dx.iter().position(|v| !v.is_finite()) {
             let info = M::info();
@@ -101,8 +107,8 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2GetEventIndicators`.
     pub fn get_event_indicators(&mut self, z: &mut [f64]) -> Outcome {
-        self.vector_hook("ni", z.len(), M::info().n_event_indicators, |m| {
-            m.get_event_indicators(z)
+        self.vector_hook("ni", z.len(), M::info().n_event_indicators, |m, ctx| {
+            m.get_event_indicators(ctx, z)
         })
     }
 

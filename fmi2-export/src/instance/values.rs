@@ -8,7 +8,7 @@ use model_description::{BaseType, Kind, Variable};
 use super::{Fault, Instance, Outcome};
 use crate::access::VariableIndex;
 use crate::error::ModelResult;
-use crate::model::{Interface, Model};
+use crate::model::{Context, Interface, Model};
 use crate::state_machine::State;
 
 /// What a value reference of a `Get`/`Set` function family names.
@@ -51,8 +51,8 @@ pub(crate) trait ValueType<M: Model> {
     fn time(_t: f64) -> Option<Self::C> {
         None
     }
-    /// The model's getter (`vr`: the table's, FMI 2.0 value reference).
-    fn get(model: &mut M, vr: u32) -> ModelResult<Self::C>;
+    /// The model's getter (`vr`: the table's, FMI 2.0 value reference), in `ctx`.
+    fn get(model: &mut M, ctx: &Context, vr: u32) -> ModelResult<Self::C>;
     /// The model's setter (`vr`: the table's, FMI 2.0 value reference).
     fn set(model: &mut M, vr: u32, value: Self::C) -> ModelResult;
     /// Reject a value the variable cannot take (a message naming it).
@@ -101,8 +101,8 @@ fn out_of_bounds(var: &Variable, value: f64, why: &str) -> String {
 impl<M: Model> ValueType<M> for Real {
     type C = fmi2::fmi2Real;
     const BASE: BaseType = BaseType::Real;
-    fn get(model: &mut M, vr: u32) -> ModelResult<f64> {
-        M::table().get_real(model, vr)
+    fn get(model: &mut M, ctx: &Context, vr: u32) -> ModelResult<f64> {
+        M::table().get_real(model, ctx, vr)
     }
     fn set(model: &mut M, vr: u32, value: f64) -> ModelResult {
         M::table().set_real(model, vr, value)
@@ -127,8 +127,8 @@ impl<M: Model> ValueType<M> for Real {
 impl<M: Model> ValueType<M> for Integer {
     type C = fmi2::fmi2Integer;
     const BASE: BaseType = BaseType::Integer;
-    fn get(model: &mut M, vr: u32) -> ModelResult<i32> {
-        M::table().get_integer(model, vr)
+    fn get(model: &mut M, ctx: &Context, vr: u32) -> ModelResult<i32> {
+        M::table().get_integer(model, ctx, vr)
     }
     fn set(model: &mut M, vr: u32, value: i32) -> ModelResult {
         M::table().set_integer(model, vr, value)
@@ -161,9 +161,9 @@ impl<M: Model> ValueType<M> for Integer {
 impl<M: Model> ValueType<M> for Boolean {
     type C = fmi2::fmi2Boolean;
     const BASE: BaseType = BaseType::Boolean;
-    fn get(model: &mut M, vr: u32) -> ModelResult<fmi2::fmi2Boolean> {
+    fn get(model: &mut M, ctx: &Context, vr: u32) -> ModelResult<fmi2::fmi2Boolean> {
         M::table()
-            .get_boolean(model, vr)
+            .get_boolean(model, ctx, vr)
             .map(fmi2::fmi2Boolean::from)
     }
     /// Any non-zero value is true (C convention).
@@ -175,6 +175,12 @@ impl<M: Model> ValueType<M> for Boolean {
 impl<M: Model> Instance<M> {
     /// `fmi2Get*` of `T`: `out[i]` = value of `vrs[i]`.
     pub fn get_values<T: ValueType<M>>(&mut self, vrs: &[u32], out: &mut [T::C]) -> Outcome {
+        let ctx = Context::new(
+            self.layer.time,
+            &self.layer.experiment,
+            &self.logger,
+            self.current,
+        );
         for (&vr, out) in vrs.iter().zip(out) {
             let var = match T::find(self.vars, vr)? {
                 Found::Variable(var) => var,
@@ -184,7 +190,7 @@ impl<M: Model> Instance<M> {
                     continue;
                 }
             };
-            let value = T::get(&mut self.model, var.vr).map_err(Fault::from)?;
+            let value = T::get(&mut self.model, &ctx, var.vr).map_err(Fault::from)?;
             if let Some(problem) = T::check_get(var, value) {
                 return Err(Fault::error(problem));
             }

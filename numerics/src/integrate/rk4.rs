@@ -58,11 +58,13 @@ impl<const N: usize> Integrator<N> {
                 Some(k1) => k1,
                 None => eval(t, &y)?,
             };
-            let k2 = eval(t_mid, &SVector::from_fn(|i, _| y[i] + half * k1[i]))?;
-            let k3 = eval(t_mid, &SVector::from_fn(|i, _| y[i] + half * k2[i]))?;
-            let k4 = eval(t_end, &SVector::from_fn(|i, _| y[i] + hs * k3[i]))?;
+            // Componentwise y + h k, written as vector operations (the same roundings as
+            // y[i] + h * k[i]; they inline where a from_fn closure may not).
+            let k2 = eval(t_mid, &(y + k1 * half))?;
+            let k3 = eval(t_mid, &(y + k2 * half))?;
+            let k4 = eval(t_end, &(y + k3 * hs))?;
             let sixth = hs / 6.0;
-            y = SVector::from_fn(|i, _| y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+            y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * sixth;
             if let Some(index) = first_non_finite(&y) {
                 return Err(IntegrateError::NonFinite { t: t_end, index });
             }
