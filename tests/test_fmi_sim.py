@@ -50,7 +50,7 @@ What is compared, and why the tolerances are what they are (the measured figures
    (h = 5e-5 s and its half) is within 1e-4 of the CS switch at 0.5 and more than 1e-2
    from the switch at 0.501 — in ME fmi-sim handles the event at the right time.
 6. The FMI 3.0 plant through fmi-sim's FMI 3.0 importer gives the FMI 2.0 plant's numbers:
-   ME bitwise, CS within 1e-11 (measured 2.0e-13; see the test).
+   ME bitwise, CS within 1e-11 (the figure: docs/INTEROP.md, "fmi-sim").
 """
 
 import functools

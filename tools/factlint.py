@@ -15,8 +15,8 @@ Four rules over the files git tracks:
   measurements, and pass.
 - ``long-function``: no Python function longer than ``MAX_LINES`` lines (Rust's limit is
   clippy's ``too_many_lines``, configured in ``clippy.toml`` with the same number).
-- ``unsafe-code``: every crate root except the ABI layer's declares
-  ``#![forbid(unsafe_code)]``.
+- ``unsafe-code``: every crate root except those at the C boundary (the exporter, the
+  importer, the conformance kit, the fuzzing harness) declares ``#![forbid(unsafe_code)]``.
 
 Usage: ``tools/factlint.py [ROOT]``; prints ``file:line: rule: message`` per finding and
 exits 1 if there is any.
@@ -40,10 +40,11 @@ MAX_LINES = 100
 # Files whose text is not ours to keep short: generated straight-line code.
 GENERATED = ("flexrobot/src/generated/",)
 
-# The crates that may hold `unsafe`: the FMI 2.0 C ABI (the layer), and the fuzzing
-# harness, which calls that ABI with raw pointers by design. Integration tests that
-# drive the C ABI are the layer's test kit and are not crate roots here.
-UNSAFE_ALLOWED = ("fmi2-export", "fuzz")
+# The crates that may hold `unsafe`, the C boundary: the exporter of the FMI 2.0 and 3.0 C
+# ABI (the layer), the importer (fmi-import, what the engine calls through), and the two
+# drivers of raw C calls by design: the conformance kit (fmi-conformance) and the fuzzing
+# harness.
+UNSAFE_ALLOWED = ("fmi2-export", "importer", "conformance", "fuzz")
 
 CITED_SUFFIXES = "rs|py|md|toml|c|h|sh|json|xml|txt|png|html|gif|csv|ssv|ssd"
 

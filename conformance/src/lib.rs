@@ -4,7 +4,7 @@
 //! standard's table of allowed calls independently of the exporter's, so a mistake in
 //! one is found by the other.
 //!
-//! An FMU crate's `tests/conformance.rs` declares what the checks need to know about it
+//! An FMU crate's `fmu-plant/tests/conformance.rs` declares what the checks need to know about it
 //! (a [`fmi2::Spec`]) and invokes [`conformance_tests!`] (FMI 2.0) and
 //! [`conformance3_tests!`] (FMI 3.0).
 

@@ -329,10 +329,10 @@ pub struct RealType {
     pub unit: Option<String>,
     /// `min`.
     #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
-    pub min: Option<f64>,
+    pub min: Option<String>,
     /// `max`.
     #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
-    pub max: Option<f64>,
+    pub max: Option<String>,
     /// `start`.
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<f64>,

@@ -194,9 +194,9 @@ pub enum Variable {
         #[serde(rename = "@declaredType", skip_serializing_if = "Option::is_none")]
         declaredType: Option<String>,
         #[serde(rename = "@min", skip_serializing_if = "Option::is_none")]
-        min: Option<f64>,
+        min: Option<String>,
         #[serde(rename = "@max", skip_serializing_if = "Option::is_none")]
-        max: Option<f64>,
+        max: Option<String>,
         #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
         start: Option<f64>,
         /// The value reference of the state this is the derivative of.

@@ -166,8 +166,8 @@ fn scalar_variable(v: &crate::Variable, index: &HashMap<u32, usize>) -> s::Scala
             derivative_of,
         } => s::TypeElement::Real(s::RealType {
             unit: unit.map(Into::into),
-            min: v.bounds.min,
-            max: v.bounds.max,
+            min: v.bounds.min.map(real_bound),
+            max: v.bounds.max.map(real_bound),
             start,
             derivative: derivative_of.map(|vr| index[&vr]),
         }),
@@ -192,6 +192,18 @@ fn scalar_variable(v: &crate::Variable, index: &HashMap<u32, usize>) -> s::Scala
         variability: v.variability.as_str().into(),
         initial: v.initial.map(|i| i.as_str().into()),
         kind,
+    }
+}
+
+/// A Real's bound as written: the shortest text that reads back as the same number,
+/// with an exponent where the plain decimal would be long ([`crate::Bounds::POSITIVE`]
+/// takes about 20 characters so, not 300 digits).
+pub(crate) fn real_bound(b: f64) -> String {
+    let plain = b.to_string();
+    if plain.len() <= 20 {
+        plain
+    } else {
+        format!("{b:e}")
     }
 }
 

@@ -15,7 +15,9 @@
 
 use crate::schema as s2;
 use crate::schema3 as s;
-use crate::xml::{integer_bound, log_categories, serialize, type_items, unit_definitions};
+use crate::xml::{
+    integer_bound, log_categories, real_bound, serialize, type_items, unit_definitions,
+};
 use crate::{
     Dependencies, DescriptionError, FMI3_TIME_VR, GENERATION_TOOL, Kind, ModelInfo, Unknown, guid,
     validate,
@@ -141,8 +143,8 @@ fn variable(info: &ModelInfo, v: &crate::Variable) -> s::Variable {
         } => s::Variable::Float64 {
             common,
             declaredType: unit.map(Into::into),
-            min: v.bounds.min,
-            max: v.bounds.max,
+            min: v.bounds.min.map(real_bound),
+            max: v.bounds.max.map(real_bound),
             start,
             derivative: derivative_of
                 .and_then(|vr| info.real(vr))
