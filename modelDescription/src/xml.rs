@@ -53,12 +53,7 @@ pub fn model_description(info: &ModelInfo) -> Result<s::FmiModelDescription, Des
         UnitDefinitions: unit_definitions(info),
         TypeDefinitions: type_definitions(info),
         LogCategories: Some(log_categories()),
-        DefaultExperiment: Some(s::DefaultExperiment {
-            startTime: info.default_experiment.start_time,
-            stopTime: info.default_experiment.stop_time,
-            tolerance: info.default_experiment.tolerance,
-            stepSize: info.default_experiment.step_size,
-        }),
+        DefaultExperiment: Some(default_experiment(info)),
         ModelVariables: s::ModelVariables {
             ScalarVariable: info
                 .variables
@@ -97,6 +92,17 @@ fn interface(info: &ModelInfo, co_simulation: bool) -> s::FmuInterface {
         canGetAndSetFMUstate: true,
         canSerializeFMUstate: true,
         providesDirectionalDerivative: false,
+    }
+}
+
+/// `<DefaultExperiment>` (the same element in both versions).
+pub(crate) fn default_experiment(info: &ModelInfo) -> s::DefaultExperiment {
+    let e = info.default_experiment;
+    s::DefaultExperiment {
+        startTime: e.start_time,
+        stopTime: e.stop_time,
+        tolerance: e.tolerance,
+        stepSize: e.step_size,
     }
 }
 

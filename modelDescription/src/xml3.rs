@@ -13,10 +13,10 @@
 //! - capability flags: everything optional that the layer does not provide is declared
 //!   false (`fmi2_export`'s FMI 3.0 functions answer it with `fmi3Error`).
 
-use crate::schema as s2;
 use crate::schema3 as s;
 use crate::xml::{
-    integer_bound, log_categories, real_bound, serialize, type_items, unit_definitions,
+    default_experiment, integer_bound, log_categories, real_bound, serialize, type_items,
+    unit_definitions,
 };
 use crate::{
     Dependencies, DescriptionError, FMI3_TIME_VR, GENERATION_TOOL, Kind, ModelInfo, Unknown, guid,
@@ -32,7 +32,6 @@ pub fn model_description3_xml(info: &ModelInfo) -> Result<String, DescriptionErr
 /// The serde tree of `info`'s FMI 3.0 description, after [`validate`] accepted it.
 pub fn model_description3(info: &ModelInfo) -> Result<s::FmiModelDescription, DescriptionError> {
     validate(info)?;
-    let e = info.default_experiment;
     Ok(s::FmiModelDescription {
         fmiVersion: "3.0".into(),
         modelName: info.model_name.into(),
@@ -48,12 +47,7 @@ pub fn model_description3(info: &ModelInfo) -> Result<s::FmiModelDescription, De
         UnitDefinitions: unit_definitions(info),
         TypeDefinitions: type_definitions(info),
         LogCategories: log_categories(),
-        DefaultExperiment: s2::DefaultExperiment {
-            startTime: e.start_time,
-            stopTime: e.stop_time,
-            tolerance: e.tolerance,
-            stepSize: e.step_size,
-        },
+        DefaultExperiment: default_experiment(info),
         ModelVariables: s::ModelVariables {
             variables: std::iter::once(time())
                 .chain(info.variables.iter().map(|v| variable(info, v)))

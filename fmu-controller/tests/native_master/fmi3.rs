@@ -2,116 +2,22 @@
 //! the instruction budget of FMI 3.0: the calls of `cosim`'s Gauss–Seidel step (plant
 //! outputs read, controller inputs set, controller outputs read, plant inputs set, then
 //! both `fmi3DoStep`), wired by equal names with the value references of FMI 3.0
-//! (`ModelInfo::fmi3_vr`). A minimal master: no checks beyond the statuses.
+//! (`ModelInfo::fmi3_vr`), through the importer's FMI 3.0 slave (`fmi_import::fmi3`).
 
-use std::ffi::CString;
-use std::ptr;
-
-use fmi2_export::fmi_sys::fmi3::{Fmi3Binding, fmi3Instance, fmi3Status_fmi3OK};
+use fmi_import::fmi3::{Library3, Slave3};
 use model_description::{Causality, Kind, ModelInfo};
 
 use super::STEP;
 
-/// One instance of an FMU's FMI 3.0 interface.
-struct Member {
-    b: Fmi3Binding,
-    c: fmi3Instance,
-}
-
-impl Member {
-    /// `target/<profile>/lib<library>.so`, instantiated for Co-Simulation and initialised.
-    fn new(library: &str, info: &ModelInfo) -> Self {
-        let path = super::library_path(library);
-        // SAFETY: an FMU of this workspace; its initialisers are Rust's.
-        let b = unsafe { Fmi3Binding::from_library(libloading::Library::new(&path).unwrap()) }
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let name = CString::new(library).unwrap();
-        let token = CString::new(model_description::guid(info)).unwrap();
-        // SAFETY: valid strings; no callbacks (a NULL logger is allowed in FMI 3.0).
-        let c = unsafe {
-            b.fmi3InstantiateCoSimulation(
-                name.as_ptr(),
-                token.as_ptr(),
-                ptr::null(),
-                false,
-                false,
-                false,
-                false,
-                ptr::null(),
-                0,
-                ptr::null_mut(),
-                None,
-                None,
-            )
-        };
-        assert!(!c.is_null(), "fmi3InstantiateCoSimulation of {library}");
-        let m = Self { b, c };
-        // SAFETY: a live instance.
-        unsafe {
-            m.ok(m
-                .b
-                .fmi3EnterInitializationMode(m.c, false, 0.0, 0.0, false, 0.0));
-            m.ok(m.b.fmi3ExitInitializationMode(m.c));
-        }
-        m
-    }
-
-    fn ok(&self, status: u32) {
-        assert_eq!(status, fmi3Status_fmi3OK);
-    }
-
-    fn get(&self, vrs: &[u32], values: &mut [f64]) {
-        // SAFETY: buffers of the stated lengths.
-        let s = unsafe {
-            self.b.fmi3GetFloat64(
-                self.c,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_mut_ptr(),
-                values.len(),
-            )
-        };
-        self.ok(s);
-    }
-
-    fn set(&self, vrs: &[u32], values: &[f64]) {
-        // SAFETY: buffers of the stated lengths.
-        let s = unsafe {
-            self.b.fmi3SetFloat64(
-                self.c,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-                values.len(),
-            )
-        };
-        self.ok(s);
-    }
-
-    fn do_step(&self, t: f64, h: f64) {
-        let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
-        // SAFETY: valid output arguments.
-        let s = unsafe {
-            self.b.fmi3DoStep(
-                self.c,
-                t,
-                h,
-                true,
-                &mut event,
-                &mut terminate,
-                &mut early,
-                &mut last,
-            )
-        };
-        self.ok(s);
-    }
-}
-
-impl Drop for Member {
-    fn drop(&mut self) {
-        // SAFETY: a live instance, freed once.
-        unsafe { self.b.fmi3FreeInstance(self.c) }
-    }
+/// `target/<profile>/lib<library>.so`, instantiated for Co-Simulation and initialised.
+fn member(library: &str, info: &ModelInfo) -> Slave3 {
+    let path = super::library_path(library);
+    let lib = Library3::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut slave = lib
+        .instantiate(library, &model_description::guid(info))
+        .unwrap_or_else(|e| panic!("{e}"));
+    slave.initialize(None, &[]).expect("initialised");
+    slave
 }
 
 /// The FMI 3.0 value references `(from, to)` of the Real outputs of `from` that are
@@ -129,8 +35,8 @@ fn wires(from: &ModelInfo, to: &ModelInfo) -> (Vec<u32>, Vec<u32>) {
 
 /// The plant and the IFSM controller at their defaults, initialised, through FMI 3.0.
 pub struct Loop {
-    plant: Member,
-    controller: Member,
+    plant: Slave3,
+    controller: Slave3,
     to_controller: (Vec<u32>, Vec<u32>),
     to_plant: (Vec<u32>, Vec<u32>),
     buffer: Vec<f64>,
@@ -148,8 +54,8 @@ impl Loop {
         assert!(to_controller.0.len() >= 20 && to_plant.0.len() == 3);
         let n = to_controller.0.len().max(to_plant.0.len());
         Self {
-            plant: Member::new("fmu_plant", p),
-            controller: Member::new("fmu_controller", c),
+            plant: member("fmu_plant", p),
+            controller: member("fmu_controller", c),
             to_controller,
             to_plant,
             buffer: vec![0.0; n],
@@ -161,14 +67,14 @@ impl Loop {
     pub fn step(&mut self) {
         let (from, to) = &self.to_controller;
         let values = &mut self.buffer[..from.len()];
-        self.plant.get(from, values);
-        self.controller.set(to, values);
+        self.plant.get_float64(from, values).unwrap();
+        self.controller.set_float64(to, values).unwrap();
         let (from, to) = &self.to_plant;
         let values = &mut self.buffer[..from.len()];
-        self.controller.get(from, values);
-        self.plant.set(to, values);
-        self.plant.do_step(self.t, STEP);
-        self.controller.do_step(self.t, STEP);
+        self.controller.get_float64(from, values).unwrap();
+        self.plant.set_float64(to, values).unwrap();
+        self.plant.do_step(self.t, STEP).unwrap();
+        self.controller.do_step(self.t, STEP).unwrap();
         self.t += STEP;
     }
 }

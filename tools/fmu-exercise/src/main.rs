@@ -15,8 +15,8 @@ use std::process::ExitCode;
 use std::sync::OnceLock;
 use std::time::Instant;
 
-use fmi_import::Library;
-use fmi_import::fmi3::Library3;
+use fmi_import::fmi3::{Library3, Slave3};
+use fmi_import::{CallError, Library, Slave};
 use model_description::{Causality, Kind, ModelInfo};
 
 fn main() -> ExitCode {
@@ -55,10 +55,15 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let plan = Plan {
+        cycles,
+        steps,
+        every,
+    };
     let result = if fmi3 {
-        run3(info, &PathBuf::from(path), cycles, steps, every)
+        run3(info, &PathBuf::from(path), plan)
     } else {
-        run(info, &PathBuf::from(path), cycles, steps, every)
+        run(info, &PathBuf::from(path), plan)
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -69,95 +74,87 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(
-    info: &ModelInfo,
-    path: &std::path::Path,
-    cycles: usize,
-    steps: usize,
-    every: usize,
-) -> Result<(), String> {
-    let guid = model_description::guid(info);
-    // Kept loaded until the process exits: after a dlclose, valgrind would report the
-    // FMU's own statics (the variable table behind `OnceLock`s) as "definitely lost".
-    static LIB: OnceLock<Library> = OnceLock::new();
-    let lib = Library::load(path)?;
-    let lib = LIB.get_or_init(|| lib);
-    let reals: Vec<u32> = info
-        .variables
-        .iter()
-        .filter(|v| matches!(v.kind, Kind::Real { .. }))
-        .map(|v| v.vr)
-        .collect();
-    // Inputs set to their start values (exercises fmi2SetReal before initialisation).
-    let inputs: Vec<(u32, f64)> = info
-        .variables
-        .iter()
-        .filter(|v| v.causality == Causality::Input)
-        .filter_map(|v| match v.kind {
-            Kind::Real { start, .. } => Some((v.vr, start.unwrap_or(0.0))),
-            _ => None,
-        })
-        .collect();
-    let mut values = vec![0.0; reals.len()];
-    let h = 1e-3;
-    let began = Instant::now();
-    for cycle in 0..cycles {
-        let mut slave = lib.instantiate(&format!("memcheck{cycle}"), &guid)?;
-        let fail = |e: fmi_import::CallError| format!("cycle {cycle}: {e}");
-        slave.initialize(Some(1e-6), &inputs).map_err(fail)?;
-        let steps = if cycle % every == 0 { steps } else { 0 };
-        for k in 0..steps {
-            slave.do_step(k as f64 * h, h).map_err(fail)?;
-            slave.get_real(&reals, &mut values).map_err(fail)?;
-            if let Some(bad) = values.iter().position(|v| !v.is_finite()) {
-                return Err(format!(
-                    "cycle {cycle}: vr {} is {}",
-                    reals[bad], values[bad]
-                ));
-            }
-        }
-        drop(slave); // fmi2FreeInstance
-    }
-    println!(
-        "fmu-exercise {}: {cycles} cycles ({} with {steps} steps) in {:.1} s",
-        info.model_identifier,
-        cycles.div_ceil(every),
-        began.elapsed().as_secs_f64()
-    );
-    Ok(())
+/// What a memcheck cycle calls on an instance, in either FMI version.
+trait Exercised {
+    fn initialize(&mut self, tolerance: Option<f64>, start: &[(u32, f64)])
+    -> Result<(), CallError>;
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError>;
+    fn get_reals(&mut self, vr: &[u32], values: &mut [f64]) -> Result<(), CallError>;
 }
 
-/// [`run`] through the FMI 3.0 functions (value references of FMI 3.0).
-fn run3(
-    info: &ModelInfo,
-    path: &std::path::Path,
+impl Exercised for Slave {
+    fn initialize(
+        &mut self,
+        tolerance: Option<f64>,
+        start: &[(u32, f64)],
+    ) -> Result<(), CallError> {
+        Slave::initialize(self, tolerance, start)
+    }
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
+        Slave::do_step(self, t, h)
+    }
+    fn get_reals(&mut self, vr: &[u32], values: &mut [f64]) -> Result<(), CallError> {
+        self.get_real(vr, values)
+    }
+}
+
+impl Exercised for Slave3 {
+    fn initialize(
+        &mut self,
+        tolerance: Option<f64>,
+        start: &[(u32, f64)],
+    ) -> Result<(), CallError> {
+        Slave3::initialize(self, tolerance, start)
+    }
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError> {
+        Slave3::do_step(self, t, h)
+    }
+    fn get_reals(&mut self, vr: &[u32], values: &mut [f64]) -> Result<(), CallError> {
+        self.get_float64(vr, values)
+    }
+}
+
+/// How many cycles, how many steps in every `every`-th.
+#[derive(Clone, Copy)]
+struct Plan {
     cycles: usize,
     steps: usize,
     every: usize,
+}
+
+/// The cycles on instances made by `instantiate`; `vr` maps a variable to its value
+/// reference in the FMI version at hand.
+fn exercise<S: Exercised>(
+    info: &ModelInfo,
+    vr: impl Fn(&model_description::Variable) -> u32,
+    instantiate: impl Fn(&str) -> Result<S, String>,
+    plan: Plan,
+    version: &str,
 ) -> Result<(), String> {
-    let token = model_description::guid(info);
-    static LIB: OnceLock<Library3> = OnceLock::new();
-    let lib = Library3::load(path)?;
-    let lib = LIB.get_or_init(|| lib);
-    let reals: Vec<u32> = info.reals().map(|v| info.fmi3_vr(v)).collect();
+    let reals: Vec<u32> = info.reals().map(&vr).collect();
+    // Inputs set to their start values (exercises the Set before initialisation).
     let inputs: Vec<(u32, f64)> = (info.reals())
         .filter(|v| v.causality == Causality::Input)
         .map(|v| match v.kind {
-            Kind::Real { start, .. } => (info.fmi3_vr(v), start.unwrap_or(0.0)),
+            Kind::Real { start, .. } => (vr(v), start.unwrap_or(0.0)),
             _ => unreachable!("reals() are Reals"),
         })
         .collect();
     let mut values = vec![0.0; reals.len()];
     let h = 1e-3;
     let began = Instant::now();
-    for cycle in 0..cycles {
-        let mut slave = lib.instantiate(&format!("memcheck{cycle}"), &token)?;
-        let fail = |e: fmi_import::CallError| format!("cycle {cycle}: {e}");
+    for cycle in 0..plan.cycles {
+        let mut slave = instantiate(&format!("memcheck{cycle}"))?;
+        let fail = |e: CallError| format!("cycle {cycle}: {e}");
         slave.initialize(Some(1e-6), &inputs).map_err(fail)?;
-        let steps = if cycle % every == 0 { steps } else { 0 };
+        let steps = if cycle % plan.every == 0 {
+            plan.steps
+        } else {
+            0
+        };
         for k in 0..steps {
             slave.do_step(k as f64 * h, h).map_err(fail)?;
-            slave.get_float64(&reals, &mut values).map_err(fail)?;
+            slave.get_reals(&reals, &mut values).map_err(fail)?;
             if let Some(bad) = values.iter().position(|v| !v.is_finite()) {
                 return Err(format!(
                     "cycle {cycle}: vr {} is {}",
@@ -165,13 +162,48 @@ fn run3(
                 ));
             }
         }
-        drop(slave); // fmi3FreeInstance
+        drop(slave); // fmi*FreeInstance
     }
     println!(
-        "fmu-exercise {} (FMI 3.0): {cycles} cycles ({} with {steps} steps) in {:.1} s",
+        "fmu-exercise {}{version}: {} cycles ({} with {} steps) in {:.1} s",
         info.model_identifier,
-        cycles.div_ceil(every),
+        plan.cycles,
+        plan.cycles.div_ceil(plan.every),
+        plan.steps,
         began.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// The cycles through the FMI 2.0 functions.
+fn run(info: &ModelInfo, path: &std::path::Path, plan: Plan) -> Result<(), String> {
+    let guid = model_description::guid(info);
+    // Kept loaded until the process exits: after a dlclose, valgrind would report the
+    // FMU's own statics (the variable table behind `OnceLock`s) as "definitely lost".
+    static LIB: OnceLock<Library> = OnceLock::new();
+    let lib = Library::load(path)?;
+    let lib = LIB.get_or_init(|| lib);
+    exercise(
+        info,
+        |v| v.vr,
+        |name| lib.instantiate(name, &guid),
+        plan,
+        "",
+    )
+}
+
+/// The cycles through the FMI 3.0 functions (value references of FMI 3.0).
+fn run3(info: &ModelInfo, path: &std::path::Path, plan: Plan) -> Result<(), String> {
+    let token = model_description::guid(info);
+    static LIB: OnceLock<Library3> = OnceLock::new();
+    let lib = Library3::load(path)?;
+    let lib = LIB.get_or_init(|| lib);
+    let vr = |v: &model_description::Variable| info.fmi3_vr(v);
+    exercise(
+        info,
+        vr,
+        |name| lib.instantiate(name, &token),
+        plan,
+        " (FMI 3.0)",
+    )
 }
