@@ -219,13 +219,9 @@ def test_fmi3_ships_the_fmi2_binaries(binaries, fmu):
     two architectures of the universal darwin64 binary."""
     for fmi2, fmi3 in [("linux64", "x86_64-linux"), ("win64", "x86_64-windows")]:
         assert binaries[fmu, fmi2].read_bytes() == binaries[fmu, fmi3].read_bytes()
-    fat = lief.MachO.parse(str(binaries[fmu, "darwin64"]))
-    universal = sorted(sorted(s.name for s in m.exported_symbols) for m in fat)
-    thin = sorted(
-        sorted(s.name for s in lief.MachO.parse(str(binaries[fmu, t])).at(0).exported_symbols)
-        for t in ("x86_64-darwin", "aarch64-darwin")
-    )
-    assert thin == universal
+    universal = sorted(exported(binaries[fmu, "darwin64"]))
+    thin = sorted(names for t in ("x86_64-darwin", "aarch64-darwin") for names in exported(binaries[fmu, t]))
+    assert len(universal) == 2 and thin == universal
 
 
 @pytest.mark.parametrize("platform", ["linux64", "aarch64-linux"])
