@@ -3,6 +3,21 @@
 
 use super::*;
 
+/// The longest span the harness asks one fmi3DoStep to integrate. A longer finite step
+/// (`StepSize::Huge`, when `t + h` does not overflow) of a moving plant runs until the
+/// integrator's budget of a million steps is spent, seconds under ASan: a timeout, not a
+/// bug (README), which the FMI 2.0 harness's "long steps left out" meant to exclude.
+const MAX_SPAN: f64 = 1.0;
+
+/// Step size `h` from `t`, a finite span beyond [`MAX_SPAN`] cut to it.
+fn bounded(t: f64, h: f64) -> f64 {
+    if h > MAX_SPAN && (t + h).is_finite() {
+        MAX_SPAN
+    } else {
+        h
+    }
+}
+
 /// The output arguments of fmi3DoStep, as bytes (never read as `bool`).
 #[derive(Default)]
 struct StepOutputs {
@@ -13,8 +28,8 @@ struct StepOutputs {
 }
 
 impl<M: Model> Harness<M> {
-    /// 1 to 4 steps of `h` in a row, at the instance's time or at `t`; the next starts at
-    /// `lastSuccessfulTime`. The flags must be bytes 0 or 1, and neither an event nor an
+    /// 1 to 4 steps of `h` (at most [`MAX_SPAN`] of integration) in a row, at the
+    /// instance's time or at `t`; the next starts at `lastSuccessfulTime`. The flags must be bytes 0 or 1, and neither an event nor an
     /// early return may be reported (the importer allowed neither).
     pub(super) unsafe fn do_step(&mut self, a: Step3Args) {
         let (i, c) = (a.step.i, self.c(a.step.i));
@@ -25,7 +40,7 @@ impl<M: Model> Harness<M> {
             } else {
                 a.step.t.value(now)
             };
-            let h = a.step.h.value();
+            let h = bounded(t, a.step.h.value());
             let mut o = StepOutputs {
                 last: f64::NAN,
                 ..StepOutputs::default()
