@@ -89,6 +89,7 @@ def closed_loop(plant_path, controller_path, stop=STOP):
     the plant's coordinates every 10 ms."""
     plant, pv, p_get, p_set = instance(plant_path, "plant")
     ctrl, cv, c_get, c_set = instance(controller_path, "controller")
+
     def wired(to, source):
         outputs = {n for n, v in variables(source).items() if v.causality == "output"}
         return [n for n, v in variables(to).items() if v.causality == "input" and n in outputs]
@@ -218,11 +219,11 @@ def test_misuse_is_fmi3_error_with_a_message(plant_fmu3):
         return fmu, log, kw
 
     fmu, log, _ = new("token", guid="{00000000-0000-0000-0000-000000000000}")
-    with pytest.raises(Exception):
+    with pytest.raises(Exception, match="Failed to instantiate"):
         fmu.instantiate(logMessage=log)
     assert any("instantiationToken" in m for _, m in log.lines), log.lines
     fmu, log, _ = new("events")
-    with pytest.raises(Exception):
+    with pytest.raises(Exception, match="Failed to instantiate"):
         fmu.instantiate(eventModeUsed=True, logMessage=log)
     assert any("hasEventMode" in m for _, m in log.lines), log.lines
 

@@ -42,11 +42,7 @@ WINE = "/usr/lib/wine/wine64"
 WINDOWS = "x86_64-pc-windows-gnu"
 GLIBC_217 = "x86_64-unknown-linux-gnu.2.17"
 # The platform table of packaging (the one place that lists them), one block per platform.
-_BLOCKS = [
-    b
-    for b in (ROOT / "packaging/src/platform.rs").read_text().split("    Platform {")[1:]
-    if "extension:" in b
-]
+_BLOCKS = [b for b in (ROOT / "packaging/src/platform.rs").read_text().split("    Platform {")[1:] if "extension:" in b]
 
 
 def _field(block, name):
@@ -320,7 +316,10 @@ def test_aarch64_linux_closed_loop_runs_under_qemu_and_matches_x86_64(runs):
     assert arm["time"][-1] == 10.0 and arm.shape == x86.shape
     d = relative_difference(arm, x86)
     worst = max(d, key=d.get)
-    print(f"aarch64 vs x86_64, 0-10 s: worst {worst} {d[worst]:.2e}; positions " + ", ".join(f"{n} {d[n]:.1e}" for n in POSITIONS))
+    print(
+        f"aarch64 vs x86_64, 0-10 s: worst {worst} {d[worst]:.2e}; positions "
+        + ", ".join(f"{n} {d[n]:.1e}" for n in POSITIONS)
+    )
     assert max(d[n] for n in COORDINATES) <= 1e-5 and max(d[n] for n in ROTORS) <= 1e-4
     assert d[worst] <= 1e-2, (worst, d[worst])
 

@@ -8,7 +8,7 @@
 //! checks, logging, FMU states); what FMI 3.0 changes is here:
 //!
 //! - [`state_machine`]: FMI 3.0's table of allowed calls;
-//! - [`values`]: value references unique over all variables
+//! - `values`: value references unique over all variables
 //!   ([`model_description::ModelInfo::fmi3_vr`]), `time` as the independent variable,
 //!   Enumerations through `fmi3GetInt64` / `fmi3SetInt64`, `nValues`;
 //! - [`abi`]: the instantiation functions, `fmi3EnterInitializationMode` (which takes
