@@ -6,9 +6,8 @@ use std::collections::HashMap;
 
 use model_description::{BaseType, Causality, Initial, ModelInfo, Variability, Variable};
 
-use crate::fmi3::state_machine::Function as Fn3;
 use crate::model::Interface;
-use crate::state_machine::{Call, State};
+use crate::state_machine::{State, Version};
 
 /// The table's variables by `(base type, value reference)`. Every value of every
 /// `fmi2Get*`/`fmi2Set*` call is looked up here, so value references below
@@ -44,7 +43,7 @@ impl Entry {
         let settable = [Interface::CoSimulation, Interface::ModelExchange].map(|interface| {
             State::ALL
                 .iter()
-                .filter(|&&s| check_settable(var, interface, s).is_ok())
+                .filter(|&&s| check_settable(var, interface, s, Version::Fmi2).is_ok())
                 .fold(0, |mask, &s| mask | 1 << s as u32)
         });
         Self { var, settable }
@@ -117,7 +116,7 @@ impl VariableIndex {
     ) -> Result<&'static Variable, String> {
         match self.entry(base, vr) {
             Some(e) if e.settable[interface as usize] & 1 << state as u32 != 0 => Ok(e.var),
-            Some(e) => Err(not_settable(e.var, interface, state)),
+            Some(e) => Err(not_settable(e.var, interface, state, Version::Fmi2)),
             None => Err(self.unknown(base, vr)),
         }
     }
@@ -168,7 +167,7 @@ impl VariableIndex {
         };
         match self.entry(base, v) {
             Some(e) if e.settable[interface as usize] & 1 << state as u32 != 0 => Ok(e.var),
-            Some(e) => Err(not_settable3(e.var, interface, state)),
+            Some(e) => Err(not_settable(e.var, interface, state, Version::Fmi3)),
             None => Err(unknown3(vr)),
         }
     }
@@ -198,11 +197,12 @@ impl VariableIndex {
     }
 }
 
-/// The message of [`check_settable`] for a variable it refuses.
+/// The message of [`check_settable`] for a variable it refuses, the state named as in
+/// `version`.
 #[cold]
 #[inline(never)]
-fn not_settable(var: &Variable, interface: Interface, state: State) -> String {
-    check_settable(var, interface, state)
+fn not_settable(var: &Variable, interface: Interface, state: State, version: Version) -> String {
+    check_settable(var, interface, state, version)
         .err()
         .unwrap_or_default()
 }
@@ -214,16 +214,8 @@ fn unknown3(vr: u32) -> String {
     format!("unknown value reference {vr}")
 }
 
-/// [`not_settable`] with the state named as FMI 3.0 names it.
-#[cold]
-#[inline(never)]
-fn not_settable3(var: &Variable, interface: Interface, state: State) -> String {
-    let fmi3 = Call::Fmi3(Fn3::SetFloat64).state_name(state);
-    not_settable(var, interface, state)
-        .replace(&format!("in state {state:?}"), &format!("in state {fmi3}"))
-}
-
-/// Whether `fmi2Set*` may change `var` in `state`; the error says why not.
+/// Whether `fmi*Set*` may change `var` in `state`; the error says why not, naming the
+/// state as `version` does.
 ///
 /// - before `fmi2EnterInitializationMode`: variables with `initial` exact or approx, and inputs;
 /// - in Initialization Mode: variables with `initial` exact, and inputs;
@@ -236,6 +228,7 @@ pub(crate) fn check_settable(
     var: &Variable,
     interface: Interface,
     state: State,
+    version: Version,
 ) -> Result<(), String> {
     let input = var.causality == Causality::Input;
     let initial = var.effective_initial();
@@ -270,10 +263,11 @@ pub(crate) fn check_settable(
     }
     let initial = initial.map_or(String::new(), |i| format!(", initial {}", i.as_str()));
     Err(format!(
-        "cannot set `{}` ({} {}{initial}) in state {state:?}: {rule}",
+        "cannot set `{}` ({} {}{initial}) in state {}: {rule}",
         var.name,
         var.variability.as_str(),
         var.causality.as_str(),
+        state.name(version),
     ))
 }
 

@@ -55,6 +55,15 @@ impl State {
         1 << self as u8
     }
 
+    /// The state's name in `version` (FMI 3.0 calls Step Complete "Step Mode").
+    pub fn name(self, version: Version) -> String {
+        match (version, self) {
+            (Version::Fmi3, State::StepComplete) => "StepMode".into(),
+            (Version::Fmi3, State::StepFailed) => "StepDiscarded".into(),
+            (_, state) => format!("{state:?}"),
+        }
+    }
+
     /// Whether the state belongs to the state machine of `interface`.
     pub fn belongs_to(self, interface: Interface) -> bool {
         let states = if interface == Interface::CoSimulation {
@@ -170,11 +179,7 @@ impl Call {
     /// The name of `state` in the function's version (FMI 3.0 calls Step Complete
     /// "Step Mode").
     pub fn state_name(self, state: State) -> String {
-        match (self.version(), state) {
-            (Version::Fmi3, State::StepComplete) => "StepMode".into(),
-            (Version::Fmi3, State::StepFailed) => "StepDiscarded".into(),
-            (_, state) => format!("{state:?}"),
-        }
+        state.name(self.version())
     }
 }
 

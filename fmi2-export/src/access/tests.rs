@@ -1,6 +1,7 @@
 //! Tests of [`super`]: settability and value-reference lookup.
 
 use super::*;
+use crate::state_machine::Version;
 use Causality::*;
 use Interface::{CoSimulation as CS, ModelExchange as ME};
 use State::*;
@@ -60,7 +61,7 @@ fn value_references_are_found_below_and_above_the_dense_limit() {
         for state in State::ALL {
             for (i, v) in table.iter().enumerate() {
                 let found = index.get_settable(v.kind.base_type(), v.vr, interface, state);
-                let expected = check_settable(v, interface, state).is_ok();
+                let expected = check_settable(v, interface, state, Version::Fmi2).is_ok();
                 assert_eq!(found.is_ok(), expected, "{i} {interface:?} {state:?}");
             }
         }
@@ -68,7 +69,7 @@ fn value_references_are_found_below_and_above_the_dense_limit() {
     let refused = index.get_settable(BaseType::Boolean, 3, CS, StepComplete);
     assert_eq!(
         refused,
-        Err(check_settable(&table[2], CS, StepComplete).unwrap_err())
+        Err(check_settable(&table[2], CS, StepComplete, Version::Fmi2).unwrap_err())
     );
     let err = index.get(BaseType::Integer, 3).unwrap_err();
     assert!(
@@ -79,7 +80,7 @@ fn value_references_are_found_below_and_above_the_dense_limit() {
 
 #[track_caller]
 fn settable(v: &Variable, interface: Interface, state: State) -> bool {
-    check_settable(v, interface, state).is_ok()
+    check_settable(v, interface, state, Version::Fmi2).is_ok()
 }
 
 #[test]
@@ -113,7 +114,7 @@ fn parameters() {
     assert!(!settable(&fixed, CS, StepComplete) && settable(&tunable, CS, StepComplete));
     assert!(!settable(&fixed, ME, EventMode) && settable(&tunable, ME, EventMode));
     assert!(!settable(&tunable, ME, ContinuousTimeMode));
-    let msg = check_settable(&fixed, CS, StepComplete).unwrap_err();
+    let msg = check_settable(&fixed, CS, StepComplete, Version::Fmi2).unwrap_err();
     assert!(
         msg.contains("cannot set `x` (fixed parameter, initial exact) in state StepComplete"),
         "{msg}"
