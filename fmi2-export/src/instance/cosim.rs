@@ -4,7 +4,7 @@ use fmi_sys::fmi2;
 
 use super::{Fault, Instance, Outcome};
 use crate::error::ErrorStatus;
-use crate::model::{Context, Model};
+use crate::model::Model;
 use crate::state_machine::State;
 
 /// Relative tolerance of time comparisons: `|a - b| <= TIME_RTOL * max(1, |b|)`.
@@ -42,8 +42,7 @@ impl<M: Model> Instance<M> {
                 t + h
             )));
         }
-        let ctx = Context::new(now, &self.layer.experiment, &self.logger, self.current);
-        match self.model.do_step(&ctx, t, h) {
+        match self.with_context(|m, ctx| m.do_step(ctx, t, h)) {
             Ok(()) => {}
             Err(e) if e.status == ErrorStatus::Warning => self.warn(&e.message),
             Err(e) if e.status == ErrorStatus::Discard => {

@@ -4,7 +4,7 @@ use std::ffi::CStr;
 
 use super::{Fault, Instance, LayerState, Outcome};
 use crate::logging::{Category, Logger, Status};
-use crate::model::{Context, Experiment, Interface, Model};
+use crate::model::{Experiment, Interface, Model};
 use crate::state_machine::{State, Version};
 use crate::uri::resource_path;
 
@@ -160,13 +160,7 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization(&mut self) -> Outcome {
-        let ctx = Context::new(
-            self.layer.time,
-            &self.layer.experiment,
-            &self.logger,
-            self.current,
-        );
-        let r = self.model.enter_initialization(&ctx);
+        let r = self.with_context(|m, ctx| m.enter_initialization(ctx));
         self.hook(r)?;
         self.enter(State::InitializationMode);
         Ok(())
@@ -174,13 +168,7 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2ExitInitializationMode`: Step Complete (CS) or Event Mode (ME).
     pub fn exit_initialization(&mut self) -> Outcome {
-        let ctx = Context::new(
-            self.layer.time,
-            &self.layer.experiment,
-            &self.logger,
-            self.current,
-        );
-        let r = self.model.exit_initialization(&ctx);
+        let r = self.with_context(|m, ctx| m.exit_initialization(ctx));
         self.hook(r)?;
         self.enter(match self.interface() {
             Interface::CoSimulation => State::StepComplete,

@@ -20,7 +20,7 @@ pub(crate) use fmu_state::Snapshot;
 use crate::access::VariableIndex;
 use crate::error::{ErrorStatus, ModelError, ModelResult};
 use crate::logging::{Category, Logger, Status};
-use crate::model::{Experiment, Interface, Model};
+use crate::model::{Context, Experiment, Interface, Model};
 use crate::state_machine::{Call, Function, State, Version};
 
 /// Marks a live [`Instance`] (best-effort detection of foreign or freed pointers).
@@ -203,6 +203,19 @@ impl<M: Model> Instance<M> {
             _ => {}
         }
         fault.status
+    }
+
+    /// Calls `f` on the model with the context of the current call: the layer's time,
+    /// experiment and logger (what every hook and computed variable is given).
+    #[inline]
+    pub fn with_context<R>(&mut self, f: impl FnOnce(&mut M, &Context) -> R) -> R {
+        let ctx = Context::new(
+            self.layer.time,
+            &self.layer.experiment,
+            &self.logger,
+            self.current,
+        );
+        f(&mut self.model, &ctx)
     }
 
     /// Log `message` for the current call, prefixed with the function name.

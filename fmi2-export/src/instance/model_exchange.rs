@@ -15,8 +15,7 @@ impl<M: Model> Instance<M> {
             return Err(Fault::error(format!("time {t} is not finite")));
         }
         self.layer.time = t;
-        let ctx = Context::new(t, &self.layer.experiment, &self.logger, self.current);
-        let r = self.model.set_time(&ctx);
+        let r = self.with_context(|m, ctx| m.set_time(ctx));
         self.hook(r)
     }
 
@@ -56,13 +55,7 @@ impl<M: Model> Instance<M> {
         hook: impl FnOnce(&mut M, &Context) -> ModelResult,
     ) -> Outcome {
         self.check_len(what, n, expected)?;
-        let ctx = Context::new(
-            self.layer.time,
-            &self.layer.experiment,
-            &self.logger,
-            self.current,
-        );
-        let r = hook(&mut self.model, &ctx);
+        let r = self.with_context(hook);
         self.hook(r)
     }
 

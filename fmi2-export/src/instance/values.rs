@@ -175,28 +175,25 @@ impl<M: Model> ValueType<M> for Boolean {
 impl<M: Model> Instance<M> {
     /// `fmi2Get*` of `T`: `out[i]` = value of `vrs[i]`.
     pub fn get_values<T: ValueType<M>>(&mut self, vrs: &[u32], out: &mut [T::C]) -> Outcome {
-        let ctx = Context::new(
-            self.layer.time,
-            &self.layer.experiment,
-            &self.logger,
-            self.current,
-        );
-        for (&vr, out) in vrs.iter().zip(out) {
-            let var = match T::find(self.vars, vr)? {
-                Found::Variable(var) => var,
-                Found::Time => {
-                    *out = T::time(self.layer.time)
-                        .ok_or_else(|| Fault::error("`time` is a Float64"))?;
-                    continue;
+        let vars = self.vars;
+        self.with_context(|model, ctx| {
+            for (&vr, out) in vrs.iter().zip(out) {
+                let var = match T::find(vars, vr)? {
+                    Found::Variable(var) => var,
+                    Found::Time => {
+                        *out = T::time(ctx.time())
+                            .ok_or_else(|| Fault::error("`time` is a Float64"))?;
+                        continue;
+                    }
+                };
+                let value = T::get(model, ctx, var.vr).map_err(Fault::from)?;
+                if let Some(problem) = T::check_get(var, value) {
+                    return Err(Fault::error(problem));
                 }
-            };
-            let value = T::get(&mut self.model, &ctx, var.vr).map_err(Fault::from)?;
-            if let Some(problem) = T::check_get(var, value) {
-                return Err(Fault::error(problem));
+                *out = value;
             }
-            *out = value;
-        }
-        Ok(())
+            Ok(())
+        })
     }
 
     /// `fmi2Set*` of `T`: every reference and value is checked before the first is set.
