@@ -193,6 +193,25 @@ pub trait Model: Clone + Default + Send + 'static {
         Ok(())
     }
 
+    /// Exact directional derivative (`fmi2GetDirectionalDerivative`,
+    /// `fmi3GetDirectionalDerivative`; the layer builds `fmi3GetAdjointDerivative` from it):
+    /// `out[i]` = Σ_j ∂unknowns\[i\]/∂knowns\[j\] · `seed[j]` at the current state and inputs.
+    /// `unknowns` and `knowns` are value references of Real variables in the table's
+    /// numbering (the layer has checked that they exist, and that `seed` is finite, with
+    /// `seed.len()` = `knowns.len()`, `out.len()` = `unknowns.len()`). The model names any
+    /// reference it cannot differentiate by or differentiate. Called only when the table's
+    /// identity declares `directional_derivatives`.
+    fn directional_derivative(
+        &mut self,
+        _ctx: &Context,
+        _unknowns: &[u32],
+        _knowns: &[u32],
+        _seed: &[f64],
+        _out: &mut [f64],
+    ) -> ModelResult {
+        Err(ModelError::error("this model provides no directional derivatives"))
+    }
+
     /// Writes the model's state beyond its stored variables (which [`Table::save`]
     /// writes), e.g. an integrator's carried step size, for `fmi2SerializeFMUstate`.
     fn save_internal(&self, _w: &mut Writer) {}
