@@ -62,7 +62,7 @@ pub struct Robot {
     /// diag(k_δ11, k_δ12, k_δ21, k_δ22), Eq. (7).
     k_delta: [f64; 4],
     /// The parameter-only coefficients of the generated D and h.
-    coefficients: [f64; N_COEFFICIENTS],
+    pub(crate) coefficients: [f64; N_COEFFICIENTS],
 }
 
 impl Robot {
@@ -139,8 +139,9 @@ impl Robot {
     }
 
     /// Generalised forces on x other than h: the right side of Eq. (9) minus the elastic
-    /// terms, with the joint torque τ = K_m σ acting on q_j (Eq. (11)).
-    fn forces(&self, y: &State, u: &Inputs) -> Vec8 {
+    /// terms, with the joint torque τ = K_m σ acting on q_j (Eq. (11)). Linear in (y, u).
+    #[inline]
+    pub(crate) fn forces(&self, y: &State, u: &Inputs) -> Vec8 {
         let p = &self.params;
         let (sigma, _) = joint_deflection(y);
         let mut f = Vec8::zeros();
@@ -196,16 +197,24 @@ impl Robot {
         let (d, h) = mass_and_bias(self, &x, &x_dot);
         let x_ddot = mass_solve::solve(&d, &(self.forces(y, u) - h))
             .ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
+        Ok(self.assemble(y, u, &x_ddot))
+    }
+
+    /// ẏ = [ẋ, q̇_m, ẍ, q̈_m] from y, u and ẍ, with q̈_m by Eq. (10)–(11). Linear in
+    /// (y, u, ẍ), so that it also assembles the tangent δẏ from (δy, δu, δẍ)
+    /// ([`crate::tangent`]).
+    #[inline]
+    pub(crate) fn assemble(&self, y: &State, u: &Inputs, x_ddot: &Vec8) -> State {
         let (sigma, _) = joint_deflection(y);
         let mut dy = State::zeros();
         dy.fixed_rows_mut::<N_DOF>(0)
             .copy_from(&y.fixed_rows::<N_DOF>(N_DOF));
-        dy.fixed_rows_mut::<N_X>(N_DOF).copy_from(&x_ddot);
+        dy.fixed_rows_mut::<N_X>(N_DOF).copy_from(x_ddot);
         for k in 0..2 {
             let p = &self.params;
             dy[N_DOF + QM + k] = (u.tau_m[k] + u.d[1 + k] - p.km[k] * sigma[k]) / p.jm[k];
         }
-        Ok(dy)
+        dy
     }
 
     /// Total mechanical energy T + V (Eq. (6)–(7)), in J.

@@ -5,7 +5,7 @@
 //!
 //! Pure Rust, no control and no FMI: parameters ([`params`]), coordinates ([`state`]),
 //! kinematics and dynamics ([`kinematics`], [`dynamics`], evaluated by the code in
-//! [`generated`] with [`trig`]). The ODE steppers and the Riccati solver are in the crate
+//! [`generated`] with [`trig`]) and their exact linearisation ([`tangent`]). The ODE steppers and the Riccati solver are in the crate
 //! `numerics`, the controller in `flexrobot-control`.
 //! Fixed-size nalgebra types throughout: no heap allocation per evaluation.
 #![forbid(unsafe_code)]
@@ -16,6 +16,7 @@ pub mod kinematics;
 pub mod modes;
 pub mod params;
 pub mod state;
+pub mod tangent;
 pub mod trig;
 
 pub use dynamics::{DynamicsError, Inputs, Robot};

@@ -172,6 +172,22 @@ def with_coefficients(exprs):
     return out, list(coefficients)
 
 
+# The tangent (directional derivative) of every polynomial variable along a direction of the
+# state: d{name} for q_b, δ, ẋ (in the absolute rates: dw_j = Σ dq̇), and for the cosines and
+# sines the chain rule through their angles (dq12 = dq1 + dq2).
+DQ1, DQ2, DQ12 = sp.symbols("dq1 dq2 dq12")
+TANGENT = {s: sp.Symbol(f"d{s.name}") for s in (QB, D11, D12, D21, D22, XD[0]) + W + XD[4:]}
+TANGENT.update(
+    {C1: -S1 * DQ1, S1: C1 * DQ1, C2: -S2 * DQ2, S2: C2 * DQ2, C12: -S12 * DQ12, S12: C12 * DQ12}
+)
+
+
+def tangent(e):
+    """The directional derivative Σ_s ∂e/∂s · ds of a polynomial in STATE (exact: the chain
+    rule on the same expanded entry the model evaluates)."""
+    return sp.expand(sum(sp.diff(e, s) * ds for s, ds in TANGENT.items()))
+
+
 def rust(e):
     """Rust source of an expression of symbols, numbers, +, ·, integer powers."""
     if e.is_Symbol:
@@ -234,11 +250,46 @@ HEADER = f"""\
 """
 
 
-def render_lagrangian(d, h):
-    """lagrangian.rs for the upper triangle `d` of D and `h`."""
-    exprs, coefficients = with_coefficients(d + h)
+UPPER = [(i, j) for i in range(8) for j in range(i, 8)]
+
+
+def prologue(exprs):
+    """The `let`s that read x and ẋ and compute the angles' cosines and sines."""
+    used = set().union(*(e.free_symbols for e in exprs)) | {Q1, Q2}
+    lines = [f"    let {s.name} = x[{i}];" for i, s in enumerate(X) if s in used]
+    lines += [f"    let {s.name} = x_dot[{i}];" for i, s in enumerate(XD) if s in used]
+    return lines + [
+        "    let w0 = x_dot[1];",
+        "    let w1 = w0 + x_dot[2];",
+        "    let w2 = w1 + x_dot[3];",
+        "    let (s1, c1) = sin_cos(q1);",
+        "    let (s2, c2) = sin_cos(q2);",
+        "    let c12 = c1 * c2 - s1 * s2;",
+        "    let s12 = s1 * c2 + c1 * s2;",
+    ]
+
+
+def body(exprs):
+    """The straight-line evaluation of the upper triangle of D and of h (`exprs`: those 36
+    entries, then h's 8) after common-subexpression elimination, into `d` and `h`."""
     temporaries, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"))
-    d_exprs, h_exprs = reduced[: len(d)], reduced[len(d) :]
+    d_exprs, h_exprs = reduced[: len(UPPER)], reduced[len(UPPER) :]
+    lines = [f"    let {t.name} = {rust(e)};" for t, e in temporaries]
+    lines += ["    let mut d = Mat8::zeros();"]
+    for (i, j), e in zip(UPPER, d_exprs):
+        if e == 0:
+            continue
+        lines.append(f"    d[({i}, {j})] = {rust(e)};")
+        if i != j:
+            lines.append(f"    d[({j}, {i})] = d[({i}, {j})];")
+    lines += ["    let h = Vec8::from(["]
+    lines += [f"        {rust(e)}," for e in h_exprs]
+    return lines + ["    ]);", "    (d, h)", "}", ""]
+
+
+def render_lagrangian(exprs, coefficients):
+    """lagrangian.rs for the entries `exprs` of D's upper triangle and h (in the
+    coefficients `coefficients`)."""
     lines = [HEADER]
     lines += [
         "//! D(x) and h(x, ẋ) of Eq. (9) as straight-line code (tools/codegen/README.md).",
@@ -277,30 +328,49 @@ def render_lagrangian(d, h):
         "#[inline]",
         "pub fn mass_and_bias(k: &[f64; N_COEFFICIENTS], x: &Vec8, x_dot: &Vec8) -> (Mat8, Vec8) {",
     ]
-    used = set().union(*(e.free_symbols for e in exprs)) | {Q1, Q2}
-    lines += [f"    let {s.name} = x[{i}];" for i, s in enumerate(X) if s in used]
-    lines += [f"    let {s.name} = x_dot[{i}];" for i, s in enumerate(XD) if s in used]
+    lines += prologue(exprs) + body(exprs)
+    return "\n".join(lines)
+
+
+def render_tangent(exprs):
+    """lagrangian_tangent.rs: the directional derivatives of the same entries `exprs`."""
+    tangents = [tangent(e) for e in exprs]
+    lines = [HEADER]
     lines += [
-        "    let w0 = x_dot[1];",
-        "    let w1 = w0 + x_dot[2];",
-        "    let w2 = w1 + x_dot[3];",
-        "    let (s1, c1) = sin_cos(q1);",
-        "    let (s2, c2) = sin_cos(q2);",
-        "    let c12 = c1 * c2 - s1 * s2;",
-        "    let s12 = s1 * c2 + c1 * s2;",
+        "//! The directional derivatives dD and dh of D(x) and h(x, ẋ) (Eq. (9)) along a",
+        "//! direction (dx, dẋ), as straight-line code: sympy's derivative of each polynomial entry",
+        "//! that `lagrangian::mass_and_bias` evaluates, by the chain rule through the cosines and",
+        "//! sines (tools/codegen/README.md). Exact up to rounding; no difference quotient.",
+        "",
+        "#![allow(clippy::all)]",
+        "",
+        "use super::lagrangian::N_COEFFICIENTS;",
+        "use crate::state::{Mat8, Vec8};",
+        "use crate::trig::sin_cos;",
+        "",
+        "/// dD and dh at (x, ẋ) along (dx, dẋ), for the coefficients `k` of the robot's parameters.",
+        "#[inline]",
+        "pub fn mass_and_bias_tangent(",
+        "    k: &[f64; N_COEFFICIENTS],",
+        "    x: &Vec8,",
+        "    x_dot: &Vec8,",
+        "    dx: &Vec8,",
+        "    dx_dot: &Vec8,",
+        ") -> (Mat8, Vec8) {",
     ]
-    lines += [f"    let {t.name} = {rust(e)};" for t, e in temporaries]
-    lines += ["    let mut d = Mat8::zeros();"]
-    upper = [(i, j) for i in range(8) for j in range(i, 8)]
-    for (i, j), e in zip(upper, d_exprs):
-        if e == 0:
-            continue
-        lines.append(f"    d[({i}, {j})] = {rust(e)};")
-        if i != j:
-            lines.append(f"    d[({j}, {i})] = d[({i}, {j})];")
-    lines += ["    let h = Vec8::from(["]
-    lines += [f"        {rust(e)}," for e in h_exprs]
-    lines += ["    ]);", "    (d, h)", "}", ""]
+    used = set().union(*(e.free_symbols for e in tangents))
+    lines += prologue(tangents)
+    lines += [f"    let {TANGENT[s].name} = dx[{i}];" for i, s in enumerate(X) if TANGENT.get(s) in used]
+    lines += [f"    let {TANGENT[s].name} = dx_dot[{i}];" for i, s in enumerate(XD) if TANGENT.get(s) in used]
+    lines += [
+        "    let dq1 = dx[2];",
+        "    let dq2 = dx[3];",
+        "    let dq12 = dq1 + dq2;",
+        "    let dw0 = dx_dot[1];",
+        "    let dw1 = dw0 + dx_dot[2];",
+        "    let dw2 = dw1 + dx_dot[3];",
+    ]
+    lines += body(tangents)
     return "\n".join(lines)
 
 
@@ -321,8 +391,7 @@ def elimination_order(nonzero):
 def render_solve(d):
     """mass_solve.rs: D ẍ = b by a Cholesky factorisation unrolled over the structural
     nonzeros of the upper triangle `d` of D, in a fill-reducing order."""
-    upper = [(i, j) for i in range(8) for j in range(i, 8)]
-    zero = {(i, j) for (i, j), e in zip(upper, d) if e == 0}
+    zero = {(i, j) for (i, j), e in zip(UPPER, d) if e == 0}
     order = elimination_order(lambda i, j: (min(i, j), max(i, j)) not in zero)
     # l[(i, j)], i after j in the order: the factor's structural nonzeros.
     l_nonzero = set()
@@ -385,7 +454,12 @@ def render_solve(d):
 def render():
     """{file name: text} of every generated file."""
     d, h = mass_and_bias()
-    return {"lagrangian.rs": render_lagrangian(d, h), "mass_solve.rs": render_solve(d)}
+    exprs, coefficients = with_coefficients(d + h)
+    return {
+        "lagrangian.rs": render_lagrangian(exprs, coefficients),
+        "lagrangian_tangent.rs": render_tangent(exprs),
+        "mass_solve.rs": render_solve(d),
+    }
 
 
 def main():

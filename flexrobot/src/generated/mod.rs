@@ -5,4 +5,7 @@
 #[expect(clippy::too_many_lines, reason = "generated straight-line code: D and h term by term")]
 pub mod lagrangian;
 #[rustfmt::skip]
+#[expect(clippy::too_many_lines, reason = "generated straight-line code: dD and dh term by term")]
+pub mod lagrangian_tangent;
+#[rustfmt::skip]
 pub mod mass_solve;
