@@ -140,7 +140,7 @@ impl Robot {
 
     /// Generalised forces on x other than h: the right side of Eq. (9) minus the elastic
     /// terms, with the joint torque τ = K_m σ acting on q_j (Eq. (11)). Linear in (y, u).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn forces(&self, y: &State, u: &Inputs) -> Vec8 {
         let p = &self.params;
         let (sigma, _) = joint_deflection(y);
@@ -158,7 +158,7 @@ impl Robot {
 
     /// ẏ for the state y = [x, q_m, ẋ, q̇_m] and inputs u: Eq. (9)–(11) solved for ẍ
     /// (Cholesky of D over its sparsity, [`mass_solve`]) and q̈_m.
-    #[inline]
+    #[inline(always)]
     pub fn derivative(&self, y: &State, u: &Inputs) -> Result<State, DynamicsError> {
         self.derivative_with(y, u, Self::mass_and_bias)
     }
@@ -166,7 +166,7 @@ impl Robot {
     /// [`Self::derivative`] after [`Self::check_domain`], at time t: the right-hand side
     /// that the plant FMU (and the linearisation of `spacerobot_study`) integrate, its error
     /// the message a failed step reports ("at t = … s: …", naming the variable).
-    #[inline]
+    #[inline(always)]
     pub fn checked_derivative(&self, t: f64, y: &State, u: &Inputs) -> Result<State, String> {
         self.check_domain(y)
             .map_err(|e| format!("at t = {t} s: {e}"))?;
@@ -180,7 +180,7 @@ impl Robot {
         self.derivative_with(y, u, Self::mass_and_bias_by_particles)
     }
 
-    #[inline]
+    #[inline(always)]
     fn derivative_with(
         &self,
         y: &State,
@@ -203,7 +203,7 @@ impl Robot {
     /// ẏ = [ẋ, q̇_m, ẍ, q̈_m] from y, u and ẍ, with q̈_m by Eq. (10)–(11). Linear in
     /// (y, u, ẍ), so that it also assembles the tangent δẏ from (δy, δu, δẍ)
     /// ([`crate::tangent`]).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn assemble(&self, y: &State, u: &Inputs, x_ddot: &Vec8) -> State {
         let (sigma, _) = joint_deflection(y);
         let mut dy = State::zeros();

@@ -11,12 +11,14 @@ pub mod variables;
 
 use flexrobot::dynamics::DynamicsError;
 use flexrobot::params::{N_PARAMS, SPECS};
-use flexrobot::state::{COORDINATES, N_DOF, N_STATES, initial_state};
+use flexrobot::state::{COORDINATES, N_DOF, N_STATES, initial_state, joint_deflection};
 use flexrobot::{Inputs, Params, Robot, State};
 use fmi2_export::serial::{Reader, Writer};
 use fmi2_export::table::Table;
 use fmi2_export::{Context, Experiment, Model, ModelError, ModelResult};
 use numerics::integrate::{ConfigError, IntegrateError, Integrator, Method, Tolerances};
+use std::collections::HashMap;
+use std::sync::OnceLock;
 
 fmi2_export::choice! {
     /// The `Integrator` enumeration: how `fmi2DoStep` integrates.
@@ -99,6 +101,53 @@ fn state_name(i: usize) -> &'static str {
     } else {
         COORDINATES[i - N_DOF].rate
     }
+}
+
+/// What a Real variable is, for the directional derivatives: a state (index into y), an
+/// input (index into the inputs), a state derivative (index into ẏ), a joint deflection
+/// output (index into [σ, σ̇]) or the energy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Quantity {
+    State(usize),
+    Input(usize),
+    Derivative(usize),
+    Deflection(usize),
+    Energy,
+}
+
+impl Quantity {
+    /// The quantity of every value reference that has one, from the variables' names.
+    fn of_references() -> &'static HashMap<u32, Quantity> {
+        static MAP: OnceLock<HashMap<u32, Quantity>> = OnceLock::new();
+        MAP.get_or_init(|| {
+            let info = Plant::info();
+            let vr = |name: &str| info.vr(name).expect("a declared variable");
+            let derivative_name = |i: usize| match i < N_DOF {
+                true => COORDINATES[i].der,
+                false => COORDINATES[i - N_DOF].accel,
+            };
+            let mut map = HashMap::new();
+            for i in 0..N_STATES {
+                map.insert(vr(state_name(i)), Quantity::State(i));
+                map.insert(vr(derivative_name(i)), Quantity::Derivative(i));
+            }
+            for (i, (name, _)) in variables::INPUTS.iter().enumerate() {
+                map.insert(vr(name), Quantity::Input(i));
+            }
+            for (i, (name, ..)) in variables::DEFLECTIONS.iter().enumerate() {
+                map.insert(vr(name), Quantity::Deflection(i));
+            }
+            map.insert(vr("energy"), Quantity::Energy);
+            map
+        })
+    }
+}
+
+/// The name of the Real variable `vr` (the layer has checked that it exists).
+fn variable_name(vr: u32) -> &'static str {
+    Plant::info()
+        .real(vr)
+        .map_or("an unknown variable", |v| v.name)
 }
 
 fn dynamics_error(e: DynamicsError) -> ModelError {
@@ -227,6 +276,74 @@ impl Model for Plant {
 
     fn get_derivatives(&mut self, _ctx: &Context, dx: &mut [f64]) -> ModelResult {
         dx.copy_from_slice(self.derivative()?.as_slice());
+        Ok(())
+    }
+
+    /// Exact directional derivatives ([`flexrobot::tangent`]): of the states, their
+    /// derivatives and the outputs, with respect to the 20 states and the 6 inputs.
+    fn directional_derivative(
+        &mut self,
+        _ctx: &Context,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> ModelResult {
+        let quantities = Quantity::of_references();
+        let mut dy = State::zeros();
+        let mut du = [0.0; 6];
+        for (vr, s) in knowns.iter().zip(seed) {
+            match quantities.get(vr) {
+                Some(Quantity::State(i)) => dy[*i] += s,
+                Some(Quantity::Input(i)) => du[*i] += s,
+                _ => {
+                    return Err(ModelError::error(format!(
+                        "cannot differentiate with respect to {}: the plant's directional \
+                         derivatives are with respect to its {N_STATES} states and 6 inputs",
+                        variable_name(*vr)
+                    )));
+                }
+            }
+        }
+        let du = Inputs {
+            tau0: du[0],
+            tau_m: [du[1], du[2]],
+            d: [du[3], du[4], du[5]],
+        };
+        let needs_dynamics = unknowns.iter().any(|vr| {
+            matches!(quantities.get(vr), Some(Quantity::Derivative(i)) if *i >= N_DOF)
+                || matches!(quantities.get(vr), Some(Quantity::Energy))
+        });
+        let robot = self.robot()?;
+        let tangent = match needs_dynamics {
+            true => Some(
+                robot
+                    .tangent(&self.y, &self.inputs())
+                    .map_err(dynamics_error)?,
+            ),
+            false => None,
+        };
+        let d_dynamics = match &tangent {
+            Some(t) => Some(t.apply(&dy, &du).map_err(dynamics_error)?),
+            None => None,
+        };
+        let (d_sigma, d_sigma_dot) = joint_deflection(&dy);
+        for (o, vr) in out.iter_mut().zip(unknowns) {
+            *o = match (quantities.get(vr), &tangent, &d_dynamics) {
+                (Some(Quantity::State(i)), _, _) => dy[*i],
+                (Some(Quantity::Derivative(i)), _, _) if *i < N_DOF => dy[N_DOF + i],
+                (Some(Quantity::Derivative(i)), _, Some(d)) => d[*i],
+                (Some(Quantity::Deflection(i)), _, _) => [d_sigma, d_sigma_dot].as_flattened()[*i],
+                (Some(Quantity::Energy), Some(t), _) => t.energy(&dy),
+                _ => {
+                    return Err(ModelError::error(format!(
+                        "cannot differentiate {}: the plant's directional derivatives are of \
+                         its states, their derivatives and its outputs",
+                        variable_name(*vr)
+                    )));
+                }
+            };
+        }
         Ok(())
     }
 
@@ -388,6 +505,58 @@ mod tests {
             .get_real(&mut p, &ctx(), vr("energy"))
             .unwrap_err();
         assert!(err.message.contains("m0"), "{}", err.message);
+    }
+
+    /// The hook through value references: states and inputs as knowns, a state, a
+    /// derivative, a deflection and the energy as unknowns, against `flexrobot::tangent`;
+    /// a parameter is refused on either side, naming it.
+    #[test]
+    fn directional_derivatives_by_value_reference() {
+        let mut p = Plant::default();
+        set(&mut p, "delta11", 0.01);
+        set(&mut p, "q1_dot", 0.3);
+        set(&mut p, "tau_m1", 0.7);
+        p.exit_initialization(&ctx()).unwrap();
+        let knowns = [vr("q1"), vr("tau_m1"), vr("qm2")];
+        let seed = [1.0, -2.0, 0.5];
+        let unknowns = [
+            vr("q1"),
+            vr("der(q1)"),
+            vr("der(q1_dot)"),
+            vr("der(qm2_dot)"),
+        ];
+        let unknowns = [&unknowns[..], &[vr("sigma2"), vr("energy")]].concat();
+        let mut out = vec![0.0; unknowns.len()];
+        p.directional_derivative(&ctx(), &unknowns, &knowns, &seed, &mut out)
+            .unwrap();
+        let robot = p.robot().unwrap();
+        let t = robot.tangent(&p.y, &p.inputs()).unwrap();
+        let mut dy = State::zeros();
+        dy[2] = 1.0;
+        dy[flexrobot::state::QM + 1] = 0.5;
+        let du = Inputs {
+            tau_m: [-2.0, 0.0],
+            ..Inputs::default()
+        };
+        let d = t.apply(&dy, &du).unwrap();
+        let expected = [1.0, 0.0, d[N_DOF + 2], d[N_DOF + 9], 0.5, t.energy(&dy)];
+        assert_eq!(out, expected);
+        let err = p
+            .directional_derivative(&ctx(), &[vr("q1")], &[vr("k_b")], &[1.0], &mut [0.0])
+            .unwrap_err();
+        assert!(
+            err.message.contains("with respect to k_b"),
+            "{}",
+            err.message
+        );
+        let err = p
+            .directional_derivative(&ctx(), &[vr("rtol")], &[vr("q1")], &[1.0], &mut [0.0])
+            .unwrap_err();
+        assert!(
+            err.message.contains("cannot differentiate rtol"),
+            "{}",
+            err.message
+        );
     }
 
     #[test]

@@ -30,7 +30,7 @@ const RK4_STEP: &str = "maximum step of the fixed-step RK4 integrator (each comm
 is split into equal substeps no longer than this)";
 
 /// The torque inputs, held over a communication step: (name, description).
-const INPUTS: [(&str, &str); 6] = [
+pub(crate) const INPUTS: [(&str, &str); 6] = [
     ("tau0", "base attitude control torque"),
     ("tau_m1", "motor 1 torque"),
     ("tau_m2", "motor 2 torque"),
@@ -41,7 +41,7 @@ const INPUTS: [(&str, &str); 6] = [
 
 /// The joint deflections σ = q_m − q_j (Eq. (11)) and their rates, with what they
 /// depend on: (name, unit, description, the states they are computed from).
-const DEFLECTIONS: [(&str, &str, &str, [&str; 2]); 4] = [
+pub(crate) const DEFLECTIONS: [(&str, &str, &str, [&str; 2]); 4] = [
     (
         "sigma1",
         "rad",
