@@ -1,5 +1,6 @@
 //! One dynamics evaluation (D, h, Cholesky solve), by the generated code and by the
-//! generalised-particle sums it replaced: `cargo bench -p flexrobot`.
+//! generalised-particle sums it replaced, and the Jacobian ∂ẏ/∂(y, u) by the exact tangent
+//! and by central differences: `cargo bench -p flexrobot`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use flexrobot::state::{N_DOF, N_STATES, initial_state};
@@ -29,6 +30,26 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("mass_and_bias_by_particles (reference)", |b| {
         b.iter(|| robot.mass_and_bias_by_particles(black_box(&x), black_box(&x_dot)))
+    });
+    let t = robot.tangent(&y, &u).unwrap();
+    let mut dy = flexrobot::State::zeros();
+    dy[2] = 1.0;
+    c.bench_function("tangent: the point (D, ẏ), once per Jacobian", |b| {
+        b.iter(|| robot.tangent(black_box(&y), black_box(&u)).unwrap())
+    });
+    c.bench_function("tangent: one column (dD, dh, solve)", |b| {
+        b.iter(|| t.apply(black_box(&dy), black_box(&Inputs::default())))
+    });
+    c.bench_function("central difference: one column (two derivatives)", |b| {
+        b.iter(|| {
+            let h = 1e-6;
+            let (mut p, mut m) = (y, y);
+            p[2] += h;
+            m[2] -= h;
+            let dp = robot.derivative(black_box(&p), &u).unwrap();
+            let dm = robot.derivative(black_box(&m), &u).unwrap();
+            (dp - dm) / (2.0 * h)
+        })
     });
     c.bench_function("DormandPrince45 advance 10 ms (rtol 1e-8)", |b| {
         let mut integ: Integrator<N_STATES> =

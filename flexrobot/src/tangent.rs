@@ -36,7 +36,6 @@ pub struct Tangent<'a> {
 impl Robot {
     /// The linearisation at (y, u): D(x) and ẏ evaluated once (the same checks and errors
     /// as [`Robot::derivative`]).
-    #[inline(never)]
     pub fn tangent(&self, y: &State, u: &Inputs) -> Result<Tangent<'_>, DynamicsError> {
         let dy = self.derivative(y, u)?;
         let (x, x_dot) = split(y);
