@@ -25,6 +25,7 @@
 //! let identity = Identity {
 //!     model_name: "Spring", model_identifier: "Spring", description: "a spring",
 //!     author: "me", version: "1.0", license: "MIT", model_exchange: false,
+//!     directional_derivatives: false,
 //!     default_experiment: DefaultExperiment {
 //!         start_time: 0.0, stop_time: 1.0, tolerance: 1e-6, step_size: 1e-3,
 //!     },
@@ -333,6 +334,11 @@ pub struct Identity {
     pub license: &'static str,
     /// Whether the model also has a Model Exchange interface.
     pub model_exchange: bool,
+    /// Whether the model implements [`Model::directional_derivative`](crate::Model::directional_derivative):
+    /// the description then declares directional (and, FMI 3.0, adjoint) derivatives, and
+    /// the layer answers `fmi2GetDirectionalDerivative`, `fmi3GetDirectionalDerivative`
+    /// and `fmi3GetAdjointDerivative` through it.
+    pub directional_derivatives: bool,
     /// `<DefaultExperiment>`.
     pub default_experiment: DefaultExperiment,
 }
@@ -344,10 +350,17 @@ type Setter<M, T> = fn(&mut M, usize, T) -> ModelResult;
 
 /// The [`Identity`] of a model crate's FMU: `modelName` = `modelIdentifier` = `$name`,
 /// author, version and license from the crate's `Cargo.toml` (so the package metadata is
-/// the one place they are written).
+/// the one place they are written); `model_exchange` and `directional_derivatives` are
+/// the interface's two optional capabilities.
 #[macro_export]
 macro_rules! identity {
-    ($name:expr, $description:expr, model_exchange: $me:expr, $experiment:expr $(,)?) => {
+    (
+        $name:expr,
+        $description:expr,
+        model_exchange: $me:expr,
+        directional_derivatives: $dd:expr,
+        $experiment:expr $(,)?
+    ) => {
         $crate::table::Identity {
             model_name: $name,
             model_identifier: $name,
@@ -356,6 +369,7 @@ macro_rules! identity {
             version: env!("CARGO_PKG_VERSION"),
             license: env!("CARGO_PKG_LICENSE"),
             model_exchange: $me,
+            directional_derivatives: $dd,
             default_experiment: $experiment,
         }
     };
@@ -679,6 +693,7 @@ impl<M: 'static> TableBuilder<M> {
             version: id.version,
             license: id.license,
             model_exchange: id.model_exchange,
+            directional_derivatives: id.directional_derivatives,
             n_states: states.len(),
             n_event_indicators: 0,
             variables: variables.leak(),

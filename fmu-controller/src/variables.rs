@@ -308,6 +308,7 @@ fn declare() -> Table<IfsmController> {
         "IfsmController",
         DESCRIPTION,
         model_exchange: false,
+        directional_derivatives: false,
         DefaultExperiment::new(0.0, 10.0, 1e-8, 1e-3),
     ));
     t.reals(

@@ -27,6 +27,7 @@
 //!     version: "1.0",
 //!     license: "MIT",
 //!     model_exchange: false,
+//!     directional_derivatives: false,
 //!     n_states: 0,
 //!     n_event_indicators: 0,
 //!     variables: VARIABLES,
@@ -101,7 +102,7 @@ pub const LOG_CATEGORIES: &[LogCategory] = &[
 ];
 
 /// Version of the GUID derivation; bump it to invalidate every GUID.
-const GUID_SCHEME: u64 = 2;
+const GUID_SCHEME: u64 = 3;
 
 /// The FMU's GUID, `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`: a 128-bit FNV-1a hash of
 /// everything in `info` (identity, every variable's attributes and start value,
@@ -121,6 +122,7 @@ pub fn guid(info: &ModelInfo) -> String {
         h.feed(s);
     }
     h.feed(info.model_exchange)
+        .feed(info.directional_derivatives)
         .feed(info.n_states)
         .feed(info.n_event_indicators);
     for v in info.variables {

@@ -416,6 +416,10 @@ pub struct ModelInfo {
     pub license: &'static str,
     /// Whether a `<ModelExchange>` element is written (and the FMU may be instantiated as ME).
     pub model_exchange: bool,
+    /// Whether the FMU computes exact directional derivatives (FMI 2.0
+    /// `providesDirectionalDerivative`, FMI 3.0 `providesDirectionalDerivatives` and
+    /// `providesAdjointDerivatives`, on every interface element).
+    pub directional_derivatives: bool,
     /// Number of continuous states (ME).
     pub n_states: usize,
     /// Number of event indicators (ME).

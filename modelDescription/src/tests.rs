@@ -115,6 +115,7 @@ fn info_with(vars: Vec<Variable>, structure: ModelStructure) -> ModelInfo {
         version: "0.1",
         license: "MIT",
         model_exchange: true,
+        directional_derivatives: false,
         n_states: 2,
         n_event_indicators: 0,
         variables: vars.leak(),
@@ -486,6 +487,13 @@ fn guid_is_deterministic_and_tracks_the_interface() {
     let mut info = valid();
     info.version = "0.2";
     assert_ne!(g, guid(&info));
+    let mut info = valid();
+    info.directional_derivatives = true;
+    assert_ne!(
+        g,
+        guid(&info),
+        "the derivative capability is part of the interface"
+    );
 }
 
 #[test]
@@ -579,6 +587,46 @@ fn no_model_exchange_element_for_cs_only() {
     info.model_exchange = false;
     let xml = model_description_xml(&info).unwrap();
     assert!(!xml.contains("<ModelExchange") && xml.contains("<CoSimulation"));
+}
+
+#[test]
+fn directional_derivative_flags_follow_the_table() {
+    for provided in [false, true] {
+        let mut info = valid();
+        info.directional_derivatives = provided;
+        let fmi2 = model_description(&info).unwrap();
+        let interfaces2 = [fmi2.ModelExchange.unwrap(), fmi2.CoSimulation.unwrap()];
+        for i in &interfaces2 {
+            assert_eq!(i.providesDirectionalDerivative, provided);
+        }
+        let fmi3 = model_description3(&info).unwrap();
+        for i in [fmi3.ModelExchange.unwrap(), fmi3.CoSimulation] {
+            assert_eq!(
+                (
+                    i.providesDirectionalDerivatives,
+                    i.providesAdjointDerivatives
+                ),
+                (provided, provided)
+            );
+        }
+        let attribute = format!("providesDirectionalDerivative=\"{provided}\"");
+        assert_eq!(
+            model_description_xml(&info)
+                .unwrap()
+                .matches(&attribute)
+                .count(),
+            2,
+            "both interface elements"
+        );
+        let xml3 = model_description3_xml(&info).unwrap();
+        for name in [
+            "providesDirectionalDerivatives",
+            "providesAdjointDerivatives",
+        ] {
+            let attribute = format!("{name}=\"{provided}\"");
+            assert_eq!(xml3.matches(&attribute).count(), 2, "{name}: {xml3}");
+        }
+    }
 }
 
 #[test]

@@ -75,8 +75,10 @@ fn real_indices(info: &ModelInfo) -> HashMap<u32, usize> {
         .collect()
 }
 
-/// The capability flags (same for every FMU of this workspace): `co_simulation` selects
-/// the `<CoSimulation>` attributes, else `<ModelExchange>`.
+/// The capability flags (the same for every FMU of this workspace but
+/// `providesDirectionalDerivative`, [`ModelInfo::directional_derivatives`]; FMI 2.0
+/// section 2.1.9): `co_simulation` selects the `<CoSimulation>` attributes, else
+/// `<ModelExchange>`.
 fn interface(info: &ModelInfo, co_simulation: bool) -> s::FmuInterface {
     let cs = |v| co_simulation.then_some(v);
     s::FmuInterface {
@@ -91,7 +93,7 @@ fn interface(info: &ModelInfo, co_simulation: bool) -> s::FmuInterface {
         canNotUseMemoryManagementFunctions: true,
         canGetAndSetFMUstate: true,
         canSerializeFMUstate: true,
-        providesDirectionalDerivative: false,
+        providesDirectionalDerivative: info.directional_derivatives,
     }
 }
 

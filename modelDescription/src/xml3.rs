@@ -10,8 +10,11 @@
 //! - a Real's unit is its `declaredType`, a `<Float64Type>` named as the unit (the
 //!   standard allows a `unit` attribute too; some importers, rust-fmi's fmi-sim among
 //!   them, read units only from a declared type);
-//! - capability flags: everything optional that the layer does not provide is declared
-//!   false (`fmi2_export`'s FMI 3.0 functions answer it with `fmi3Error`).
+//! - capability flags: `providesDirectionalDerivatives` and `providesAdjointDerivatives`
+//!   are both [`ModelInfo::directional_derivatives`] (section 2.2.11, "Getting Partial
+//!   Derivatives": the layer builds the adjoint from the model's directional derivatives);
+//!   everything else optional that the layer does not provide is declared false
+//!   (`fmi2_export`'s FMI 3.0 functions answer it with `fmi3Error`).
 
 use crate::schema3 as s;
 use crate::xml::{
@@ -78,7 +81,8 @@ fn type_definitions(info: &ModelInfo) -> Option<s::TypeDefinitions> {
     (!empty).then_some(definitions)
 }
 
-/// The capability flags (the same for every FMU of this workspace).
+/// The capability flags (the same for every FMU of this workspace but the two derivative
+/// flags, [`ModelInfo::directional_derivatives`]).
 fn interface(info: &ModelInfo, co_simulation: bool) -> s::Interface {
     let cs = |v| co_simulation.then_some(v);
     s::Interface {
@@ -87,8 +91,8 @@ fn interface(info: &ModelInfo, co_simulation: bool) -> s::Interface {
         canBeInstantiatedOnlyOncePerProcess: false,
         canGetAndSetFMUState: true,
         canSerializeFMUState: true,
-        providesDirectionalDerivatives: false,
-        providesAdjointDerivatives: false,
+        providesDirectionalDerivatives: info.directional_derivatives,
+        providesAdjointDerivatives: info.directional_derivatives,
         providesPerElementDependencies: false,
         needsCompletedIntegratorStep: (!co_simulation).then_some(false),
         providesEvaluateDiscreteStates: false,

@@ -98,7 +98,7 @@ pub fn index_html(info: &ModelInfo, fmi_version: &str, intro_html: &str) -> Stri
 <p>{description}</p>
 {intro_html}
 {interface}
-<p>FMI {fmi_version} Co-Simulation{me}. Default experiment: {t0} s to {t1} s, step {h} s, tolerance {tol}.
+<p>FMI {fmi_version} Co-Simulation{me}{partials}. Default experiment: {t0} s to {t1} s, step {h} s, tolerance {tol}.
 Licence: {license}.</p>
 <h2>Variables</h2>
 {enums}<table>
@@ -114,6 +114,11 @@ Licence: {license}.</p>
             " and Model Exchange"
         } else {
             ""
+        },
+        partials = match (info.directional_derivatives, fmi_version) {
+            (false, _) => "",
+            (true, "2.0") => ", with exact directional derivatives",
+            (true, _) => ", with exact directional and adjoint derivatives",
         },
         t0 = ex.start_time,
         t1 = ex.stop_time,

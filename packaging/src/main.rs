@@ -326,6 +326,12 @@ mod tests {
             }
             let html = documentation::index_html(fmu.info, "2.0", fmu.intro_html);
             assert!(html.contains("<p>Inputs ("), "{}", fmu.package);
+            assert_eq!(
+                html.contains("with exact directional derivatives"),
+                fmu.info.directional_derivatives,
+                "{}: the capability is stated as the table declares it",
+                fmu.package
+            );
             assert!(
                 !html.contains("nominal model at the measured state"),
                 "{}",

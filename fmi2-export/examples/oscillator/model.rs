@@ -21,6 +21,7 @@ static TABLE: LazyLock<Table<Oscillator>> = LazyLock::new(|| {
         version: "1.0",
         license: "MIT OR Apache-2.0",
         model_exchange: true,
+        directional_derivatives: false,
         default_experiment: DefaultExperiment {
             start_time: 0.0,
             stop_time: 10.0,

@@ -167,6 +167,7 @@ fn lookup_names_the_reference() {
         version: "",
         license: "",
         model_exchange: false,
+        directional_derivatives: false,
         n_states: 0,
         n_event_indicators: 0,
         variables: &VARS,

@@ -218,6 +218,7 @@ fn info(variables: &'static [Variable]) -> ModelInfo {
         version: "1",
         license: "MIT",
         model_exchange: false,
+        directional_derivatives: false,
         n_states: 0,
         n_event_indicators: 0,
         variables,
