@@ -21,6 +21,7 @@ use std::ptr;
 
 use fmi_sys::fmi2::*;
 
+use crate::instance::derivatives::Partial;
 use crate::instance::lifecycle::{InstantiateArgs, Resources, instantiate as new_instance};
 use crate::instance::values::{Boolean, Integer, Real, ValueType};
 use crate::instance::{Fault, Instance, Outcome, Snapshot, fmu_state};
@@ -509,19 +510,31 @@ pub(crate) unsafe fn deserialize_fmu_state_as<M: Model>(
     }
 }
 
-/// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative="false"`).
+/// `fmi2GetDirectionalDerivative` (FMI 2.0 section 2.1.9): `dvUnknown[i]` = Σ_j
+/// ∂`vUnknown_ref[i]`/∂`vKnown_ref[j]` · `dvKnown[j]`, from
+/// [`Model::directional_derivative`]. Every reference must be a Real variable's and every
+/// seed finite; a model whose table does not declare `directional_derivatives` answers
+/// "not supported" (`providesDirectionalDerivative="false"`).
 pub unsafe fn get_directional_derivative<M: Model>(
     c: fmi2Component,
-    _v_unknown_ref: *const fmi2ValueReference,
-    _n_unknown: usize,
-    _v_known_ref: *const fmi2ValueReference,
-    _n_known: usize,
-    _dv_known: *const fmi2Real,
-    _dv_unknown: *mut fmi2Real,
+    v_unknown_ref: *const fmi2ValueReference,
+    n_unknown: usize,
+    v_known_ref: *const fmi2ValueReference,
+    n_known: usize,
+    dv_known: *const fmi2Real,
+    dv_unknown: *mut fmi2Real,
 ) -> fmi2Status {
+    let partial = Partial::Fmi2Directional;
     unsafe {
         call::<M>(c, F::GetDirectionalDerivative, |i| {
-            i.unsupported("providesDirectionalDerivative=\"false\"")
+            i.provides_partials(partial)?;
+            i.directional_derivative(
+                partial,
+                slice(v_unknown_ref, n_unknown, "vUnknown_ref[]")?,
+                slice(v_known_ref, n_known, "vKnown_ref[]")?,
+                slice(dv_known, n_known, "dvKnown[]")?,
+                slice_mut(dv_unknown, n_unknown, "dvUnknown[]")?,
+            )
         })
     }
 }

@@ -200,7 +200,10 @@ pub trait Model: Clone + Default + Send + 'static {
     /// numbering (the layer has checked that they exist, and that `seed` is finite, with
     /// `seed.len()` = `knowns.len()`, `out.len()` = `unknowns.len()`). The model names any
     /// reference it cannot differentiate by or differentiate. Called only when the table's
-    /// identity declares `directional_derivatives`.
+    /// identity declares `directional_derivatives`, never with `unknowns` or `knowns`
+    /// empty, in every state the standard allows the functions in (Initialization Mode
+    /// included); for `fmi3GetAdjointDerivative` once per known, with that one known and
+    /// the seed 1. A non-finite `out` value is refused by the layer, naming it.
     fn directional_derivative(
         &mut self,
         _ctx: &Context,
@@ -209,7 +212,9 @@ pub trait Model: Clone + Default + Send + 'static {
         _seed: &[f64],
         _out: &mut [f64],
     ) -> ModelResult {
-        Err(ModelError::error("this model provides no directional derivatives"))
+        Err(ModelError::error(
+            "this model provides no directional derivatives",
+        ))
     }
 
     /// Writes the model's state beyond its stored variables (which [`Table::save`]

@@ -22,6 +22,7 @@ use fmi_sys::fmi3::*;
 use super::state_machine::Function as F;
 use super::values::{Boolean, Float64, Int32, Int64};
 use crate::abi::{self as a, c_str, call, out, slice, slice_mut};
+use crate::instance::derivatives::Partial;
 use crate::instance::lifecycle::{InstantiateArgs, Resources, instantiate as new_instance};
 use crate::instance::{Fault, Instance};
 use crate::logging::Logger;
@@ -457,36 +458,105 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     }
 }
 
-/// `fmi3GetDirectionalDerivative`: not provided.
-pub unsafe fn get_directional_derivative<M: Model>(
+/// `fmi3GetDirectionalDerivative` and `fmi3GetAdjointDerivative` (FMI 3.0 section
+/// 2.2.11): the lengths, the arrays, then the shared layer (value references resolved to
+/// Float64 variables, seeds checked, the model's [`Model::directional_derivative`]).
+unsafe fn partial_derivative<M: Model>(
     instance: fmi3Instance,
-    _unknowns: *const fmi3ValueReference,
-    _n_unknowns: usize,
-    _knowns: *const fmi3ValueReference,
-    _n_knowns: usize,
-    _seed: *const fmi3Float64,
-    _n_seed: usize,
-    _sensitivity: *mut fmi3Float64,
-    _n_sensitivity: usize,
+    partial: Partial,
+    unknowns: *const fmi3ValueReference,
+    n_unknowns: usize,
+    knowns: *const fmi3ValueReference,
+    n_knowns: usize,
+    seed: *const fmi3Float64,
+    n_seed: usize,
+    sensitivity: *mut fmi3Float64,
+    n_sensitivity: usize,
 ) -> fmi3Status {
-    let f = F::GetDirectionalDerivative;
-    unsafe { unsupported::<M>(instance, f, "providesDirectionalDerivatives=\"false\"") }
+    let f = match partial {
+        Partial::Fmi3Adjoint => F::GetAdjointDerivative,
+        _ => F::GetDirectionalDerivative,
+    };
+    unsafe {
+        call::<M>(instance, f, |i| {
+            i.provides_partials(partial)?;
+            partial.check_lengths(n_unknowns, n_knowns, n_seed, n_sensitivity)?;
+            let unknowns = slice(unknowns, n_unknowns, "unknowns[]")?;
+            let knowns = slice(knowns, n_knowns, "knowns[]")?;
+            let seed = slice(seed, n_seed, "seed[]")?;
+            let sensitivity = slice_mut(sensitivity, n_sensitivity, "sensitivity[]")?;
+            match partial {
+                Partial::Fmi3Adjoint => i.adjoint_derivative(unknowns, knowns, seed, sensitivity),
+                _ => i.directional_derivative(partial, unknowns, knowns, seed, sensitivity),
+            }
+        })
+    }
 }
 
-/// `fmi3GetAdjointDerivative`: not provided.
+/// `fmi3GetDirectionalDerivative`: `sensitivity[i]` = Σ_j ∂`unknowns[i]`/∂`knowns[j]` ·
+/// `seed[j]` (`nSeed` = `nKnowns`, `nSensitivity` = `nUnknowns`: every variable is a
+/// scalar); `time` and variables other than Float64 have no partial derivatives here.
+/// Not provided (`providesDirectionalDerivatives="false"`) unless the table declares
+/// `directional_derivatives`.
+pub unsafe fn get_directional_derivative<M: Model>(
+    instance: fmi3Instance,
+    unknowns: *const fmi3ValueReference,
+    n_unknowns: usize,
+    knowns: *const fmi3ValueReference,
+    n_knowns: usize,
+    seed: *const fmi3Float64,
+    n_seed: usize,
+    sensitivity: *mut fmi3Float64,
+    n_sensitivity: usize,
+) -> fmi3Status {
+    let partial = Partial::Fmi3Directional;
+    unsafe {
+        partial_derivative::<M>(
+            instance,
+            partial,
+            unknowns,
+            n_unknowns,
+            knowns,
+            n_knowns,
+            seed,
+            n_seed,
+            sensitivity,
+            n_sensitivity,
+        )
+    }
+}
+
+/// `fmi3GetAdjointDerivative`: `sensitivity[j]` = Σ_i `seed[i]` ·
+/// ∂`unknowns[i]`/∂`knowns[j]` (`nSeed` = `nUnknowns`, `nSensitivity` = `nKnowns`),
+/// built exactly from the model's directional derivatives. Not provided
+/// (`providesAdjointDerivatives="false"`) unless the table declares
+/// `directional_derivatives`.
 pub unsafe fn get_adjoint_derivative<M: Model>(
     instance: fmi3Instance,
-    _unknowns: *const fmi3ValueReference,
-    _n_unknowns: usize,
-    _knowns: *const fmi3ValueReference,
-    _n_knowns: usize,
-    _seed: *const fmi3Float64,
-    _n_seed: usize,
-    _sensitivity: *mut fmi3Float64,
-    _n_sensitivity: usize,
+    unknowns: *const fmi3ValueReference,
+    n_unknowns: usize,
+    knowns: *const fmi3ValueReference,
+    n_knowns: usize,
+    seed: *const fmi3Float64,
+    n_seed: usize,
+    sensitivity: *mut fmi3Float64,
+    n_sensitivity: usize,
 ) -> fmi3Status {
-    let f = F::GetAdjointDerivative;
-    unsafe { unsupported::<M>(instance, f, "providesAdjointDerivatives=\"false\"") }
+    let partial = Partial::Fmi3Adjoint;
+    unsafe {
+        partial_derivative::<M>(
+            instance,
+            partial,
+            unknowns,
+            n_unknowns,
+            knowns,
+            n_knowns,
+            seed,
+            n_seed,
+            sensitivity,
+            n_sensitivity,
+        )
+    }
 }
 
 /// `fmi3EnterConfigurationMode`: there are no structural parameters.

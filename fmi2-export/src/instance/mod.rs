@@ -5,6 +5,7 @@
 //! slices and calls these methods.
 
 pub(crate) mod cosim;
+pub(crate) mod derivatives;
 pub(crate) mod fmu_state;
 pub(crate) mod lifecycle;
 mod model_exchange;
