@@ -1,6 +1,6 @@
 //! FMI 3.0 Co-Simulation through the `fmi3*` functions: load, instantiate (without Event
 //! Mode, early return or intermediate update), initialise, get and set Float64, step,
-//! free; each instance's log lines kept (FMI 3.0's logger is not variadic: no C needed).
+//! directional and adjoint derivatives, free; each instance's log lines kept (FMI 3.0's logger is not variadic: no C needed).
 //! What the memcheck driver (`tools/fmu-exercise`) and native FMI 3.0 masters need.
 
 use std::ffi::{CStr, CString, c_char, c_void};
@@ -215,6 +215,74 @@ impl Slave3 {
                 vr.len(),
                 values.as_mut_ptr(),
                 values.len(),
+            )
+        })
+    }
+
+    /// `fmi3GetDirectionalDerivative` (FMI 3.0 section 2.2.11): `sensitivity[i]` = Σ_j
+    /// ∂`unknowns[i]`/∂`knowns[j]` · `seed[j]`, for scalar Float64 value references
+    /// (`seed.len()` = `knowns.len()`, `sensitivity.len()` = `unknowns.len()`).
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+    ) -> Result<(), CallError> {
+        let b = &self.lib.binding;
+        if b.fmi3GetDirectionalDerivative.is_err() {
+            return Err(CallError::Missing {
+                function: "fmi3GetDirectionalDerivative",
+            });
+        }
+        assert_eq!(knowns.len(), seed.len());
+        assert_eq!(unknowns.len(), sensitivity.len());
+        // SAFETY: `self.c` is live; every array has the length passed with it.
+        check("fmi3GetDirectionalDerivative", unsafe {
+            b.fmi3GetDirectionalDerivative(
+                self.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                seed.len(),
+                sensitivity.as_mut_ptr(),
+                sensitivity.len(),
+            )
+        })
+    }
+
+    /// `fmi3GetAdjointDerivative` (FMI 3.0 section 2.2.11): `sensitivity[j]` = Σ_i
+    /// `seed[i]` · ∂`unknowns[i]`/∂`knowns[j]`, for scalar Float64 value references
+    /// (`seed.len()` = `unknowns.len()`, `sensitivity.len()` = `knowns.len()`).
+    pub fn get_adjoint_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+    ) -> Result<(), CallError> {
+        let b = &self.lib.binding;
+        if b.fmi3GetAdjointDerivative.is_err() {
+            return Err(CallError::Missing {
+                function: "fmi3GetAdjointDerivative",
+            });
+        }
+        assert_eq!(unknowns.len(), seed.len());
+        assert_eq!(knowns.len(), sensitivity.len());
+        // SAFETY: `self.c` is live; every array has the length passed with it.
+        check("fmi3GetAdjointDerivative", unsafe {
+            b.fmi3GetAdjointDerivative(
+                self.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                seed.len(),
+                sensitivity.as_mut_ptr(),
+                sensitivity.len(),
             )
         })
     }

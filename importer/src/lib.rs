@@ -507,6 +507,33 @@ impl Slave {
         Ok(value != 0)
     }
 
+    /// `fmi2GetDirectionalDerivative` (FMI 2.0 section 2.1.9): `dv_unknown[i]` = Σ_j
+    /// ∂`unknowns[i]`/∂`knowns[j]` · `dv_known[j]`, for Real value references
+    /// (`dv_known.len()` = `knowns.len()`, `dv_unknown.len()` = `unknowns.len()`).
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), CallError> {
+        require!(self.lib.binding, fmi2GetDirectionalDerivative);
+        assert_eq!(knowns.len(), dv_known.len());
+        assert_eq!(unknowns.len(), dv_unknown.len());
+        // SAFETY: `self.c` is live; every array has the length passed with it.
+        check("fmi2GetDirectionalDerivative", unsafe {
+            self.lib.binding.fmi2GetDirectionalDerivative(
+                self.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                dv_known.as_ptr(),
+                dv_unknown.as_mut_ptr(),
+            )
+        })
+    }
+
     /// fmi2GetFMUstate: a new state of the instance.
     pub fn get_state(&mut self) -> Result<StateId, CallError> {
         require!(self.lib.binding, fmi2GetFMUstate);
