@@ -25,13 +25,20 @@ pub fn states(spec: &Spec, me: bool) -> Vec<State> {
     v
 }
 
-/// Functions that are allowed in a state but that this FMU does not provide (its
+/// Functions that are allowed in a state but that no FMU of the layer provides (its
 /// capability flags say so): `fmi2Error` is their answer wherever they are allowed.
-const NOT_PROVIDED: [&str; 3] = [
-    "fmi2GetDirectionalDerivative",
+const NOT_PROVIDED: [&str; 2] = [
     "fmi2SetRealInputDerivatives",
     "fmi2GetRealOutputDerivatives",
 ];
+
+/// Whether `function` is one the FMU does not provide: [`NOT_PROVIDED`], and
+/// `fmi2GetDirectionalDerivative` unless the model description declares
+/// `providesDirectionalDerivative` (then a call with valid arguments must succeed).
+pub fn not_provided(spec: &Spec, function: &str) -> bool {
+    NOT_PROVIDED.contains(&function)
+        || (function == "fmi2GetDirectionalDerivative" && !spec.info.directional_derivatives)
+}
 
 /// Every one of the 44 functions, in every reachable state of every interface, each on
 /// a fresh instance: a call the standard's table forbids returns `fmi2Error`, logs
@@ -72,7 +79,7 @@ pub fn call_sequence_matrix(spec: &'static Spec) {
                     assert!(!illegal, "allowed, but refused: {what}");
                     assert_ne!(s, FATAL, "{what}");
                     if s == ERROR {
-                        assert!(NOT_PROVIDED.contains(&function), "{what}");
+                        assert!(not_provided(spec, function), "{what}");
                         assert!(!new.is_empty(), "an error without a log line: {what}");
                     }
                 } else {
@@ -649,8 +656,74 @@ pub fn debug_logging_categories(spec: &'static Spec) {
     });
 }
 
+/// `fmi2GetDirectionalDerivative` (FMI 2.0 section 2.1.9). Not declared: `fmi2Error`,
+/// "not supported", whatever the arguments. Declared: [`Spec::partial`] is computed (a
+/// finite value) after initialisation in every interface, and an unknown value
+/// reference, a non-finite seed and each NULL array with a non-zero length are
+/// `fmi2Error` with a message naming the argument, never a crash.
+pub fn directional_derivative_arguments(spec: &'static Spec) {
+    let fmu = Fmu::product(spec);
+    let b = &fmu.b;
+    let (unknown, known) = spec.partial();
+    let fresh = || fmu.reach("partials", false, State::StepComplete).unwrap();
+    let call = |i: &Inst, u: *const u32, k: *const u32, seed: *const f64, out: *mut f64| unsafe {
+        b.fmi2GetDirectionalDerivative(i.c, u, 1, k, 1, seed, out)
+    };
+    let mut out = [f64::NAN];
+    if !spec.info.directional_derivatives {
+        fresh().expect(ERROR, "not supported (providesDirectionalDerivative", |i| {
+            call(i, &unknown, &known, &1.0, out.as_mut_ptr())
+        });
+        return;
+    }
+    for me in spec.interfaces() {
+        let state = if me {
+            State::EventMode
+        } else {
+            State::StepComplete
+        };
+        let i = fmu.reach("partials", me, state).unwrap();
+        i.ok(call(&i, &unknown, &known, &1.0, out.as_mut_ptr()));
+        assert!(out[0].is_finite(), "{}: {out:?}", i.name);
+    }
+    let bad = 999_999;
+    fresh().expect(
+        ERROR,
+        "vUnknown_ref[0]: unknown Real value reference 999999",
+        |i| call(i, &bad, &known, &1.0, out.as_mut_ptr()),
+    );
+    fresh().expect(
+        ERROR,
+        "vKnown_ref[0]: unknown Real value reference 999999",
+        |i| call(i, &unknown, &bad, &1.0, out.as_mut_ptr()),
+    );
+    for seed in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let needle = format!("dvKnown[0] = {seed} is not finite");
+        fresh().expect(ERROR, &needle, |i| {
+            call(i, &unknown, &known, &seed, out.as_mut_ptr())
+        });
+    }
+    let cases: [(&str, [bool; 4]); 4] = [
+        ("vUnknown_ref[] is NULL", [true, false, false, false]),
+        ("vKnown_ref[] is NULL", [false, true, false, false]),
+        ("dvKnown[] is NULL", [false, false, true, false]),
+        ("dvUnknown[] is NULL", [false, false, false, true]),
+    ];
+    for (needle, [u, k, s, o]) in cases {
+        fresh().expect(ERROR, needle, |i| {
+            call(
+                i,
+                if u { ptr::null() } else { &unknown },
+                if k { ptr::null() } else { &known },
+                if s { ptr::null() } else { &1.0 },
+                if o { ptr::null_mut() } else { out.as_mut_ptr() },
+            )
+        });
+    }
+}
+
 /// The argument-validation cases, by test name (for the report).
-pub const ARGUMENT_CASES: [&str; 14] = [
+pub const ARGUMENT_CASES: [&str; 15] = [
     "null_instance",
     "null_arrays",
     "unknown_and_wrong_type_references",
@@ -664,6 +737,7 @@ pub const ARGUMENT_CASES: [&str; 14] = [
     "model_exchange_when_not_provided",
     "null_callbacks_or_logger",
     "debug_logging_categories",
+    "directional_derivative_arguments",
     "panic_becomes_fatal",
 ];
 
@@ -678,7 +752,7 @@ macro_rules! conformance_tests {
             variables_that_may_not_be_set non_finite_values invalid_parameter_is_refused
             bad_steps step_past_stop_time unusual_resource_uris_and_visible
             bad_instantiation_arguments model_exchange_when_not_provided null_callbacks_or_logger
-            debug_logging_categories);
+            debug_logging_categories directional_derivative_arguments);
     };
     (@tests $spec:path; $($name:ident)*) => {
         $(

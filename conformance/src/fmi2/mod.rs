@@ -19,7 +19,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock};
 
 pub use fmi_sys::fmi2::{self as f, Fmi2Binding, fmi2Component, fmi2FMUstate, fmi2Status};
-use model_description::ModelInfo;
+use model_description::{Kind, ModelInfo};
 pub use standard::State;
 
 pub const OK: fmi2Status = f::fmi2Status_fmi2OK;
@@ -68,6 +68,26 @@ impl Spec {
 
     pub fn guid(&self) -> CString {
         CString::new(model_description::guid(self.info)).unwrap()
+    }
+
+    /// A partial derivative every FMU that declares directional derivatives must compute:
+    /// `(unknown, known)`, FMI 2.0 value references taken from the table, so that the
+    /// kit stays model-independent. The first state derivative of `<Derivatives>` by its
+    /// state; without continuous states, the output by the input.
+    pub fn partial(&self) -> (u32, u32) {
+        let info = self.info;
+        let derivative =
+            info.structure
+                .derivatives
+                .first()
+                .and_then(|d| match info.real(d.vr)?.kind {
+                    Kind::Real {
+                        derivative_of: Some(state),
+                        ..
+                    } => Some((d.vr, state)),
+                    _ => None,
+                });
+        derivative.unwrap_or((self.output, self.input))
     }
 }
 
@@ -711,7 +731,8 @@ pub fn call(function: &str, inst: &mut Inst, donor: &Donor) -> Called {
                 s
             }
             "fmi2GetDirectionalDerivative" => {
-                b.fmi2GetDirectionalDerivative(c, &output, 1, &input, 1, &1.0, real.as_mut_ptr())
+                let (unknown, known) = spec.partial();
+                b.fmi2GetDirectionalDerivative(c, &unknown, 1, &known, 1, &1.0, real.as_mut_ptr())
             }
             "fmi2EnterEventMode" => b.fmi2EnterEventMode(c),
             "fmi2NewDiscreteStates" => {

@@ -27,14 +27,26 @@ pub fn states(spec: &Spec, me: bool) -> Vec<State> {
     v
 }
 
-/// Functions that are allowed in a state but that this FMU does not provide (its
+/// The partial-derivative functions: provided exactly when the model description
+/// declares `providesDirectionalDerivatives` and `providesAdjointDerivatives`
+/// ([`ModelInfo::directional_derivatives`](model_description::ModelInfo)).
+pub const PARTIAL_DERIVATIVES: [&str; 2] =
+    ["fmi3GetDirectionalDerivative", "fmi3GetAdjointDerivative"];
+
+/// Whether `function` is one the FMU does not provide: [`NOT_PROVIDED`], and
+/// [`PARTIAL_DERIVATIVES`] unless the model description declares them (then a call
+/// with valid arguments must succeed).
+pub fn not_provided(spec: &Spec, function: &str) -> bool {
+    NOT_PROVIDED.contains(&function)
+        || (!spec.info.directional_derivatives && PARTIAL_DERIVATIVES.contains(&function))
+}
+
+/// Functions that are allowed in a state but that no FMU of the layer provides (its
 /// capability flags say so, or it has nothing they could apply to): `fmi3Error`, with a
 /// log line, is their answer wherever they are allowed.
-pub const NOT_PROVIDED: [&str; 10] = [
+pub const NOT_PROVIDED: [&str; 8] = [
     "fmi3GetNumberOfVariableDependencies",
     "fmi3GetVariableDependencies",
-    "fmi3GetDirectionalDerivative",
-    "fmi3GetAdjointDerivative",
     "fmi3EnterConfigurationMode",
     "fmi3ExitConfigurationMode",
     "fmi3EvaluateDiscreteStates",
@@ -158,7 +170,7 @@ fn matrix_cell(
         if illegal {
             return fail("allowed, but refused");
         }
-        if s == FATAL || (s == ERROR && !NOT_PROVIDED.contains(&function)) {
+        if s == FATAL || (s == ERROR && !not_provided(fmu.spec, function)) {
             return fail("allowed, valid arguments, but failed");
         }
         if s == ERROR && new.is_empty() {
@@ -703,6 +715,114 @@ fn other_version_instances_are_refused3(spec: &'static Spec) {
     );
 }
 
+/// `fmi3GetDirectionalDerivative` and `fmi3GetAdjointDerivative` (FMI 3.0 section
+/// 2.2.11). Not declared: `fmi3Error`, "not supported". Declared: [`Spec::partial`] is
+/// computed (a finite value) after initialisation in every interface; an unknown value
+/// reference, `time`, a non-finite seed, NULL arrays with a non-zero length and an
+/// `nSeed` or `nSensitivity` other than the scalars' counts are `fmi3Error` with a
+/// message naming the argument, never a crash.
+fn partial_derivatives3(spec: &'static Spec) {
+    let fmu = Fmu::product(spec);
+    let b = &fmu.b;
+    let (unknown, known) = spec.partial();
+    let (unknown, known) = (vr3(spec, unknown), vr3(spec, known));
+    let fresh = || fmu.reach("partials3", false, State::StepMode).unwrap();
+    type Partial = unsafe fn(
+        &Fmi3Binding,
+        fmi3Instance,
+        *const u32,
+        usize,
+        *const u32,
+        usize,
+        *const f64,
+        usize,
+        *mut f64,
+        usize,
+    ) -> fmi3Status;
+    let functions: [(&str, Partial); 2] = [
+        (
+            "fmi3GetDirectionalDerivative",
+            |b, c, u, nu, k, nk, s, ns, o, no| unsafe {
+                b.fmi3GetDirectionalDerivative(c, u, nu, k, nk, s, ns, o, no)
+            },
+        ),
+        (
+            "fmi3GetAdjointDerivative",
+            |b, c, u, nu, k, nk, s, ns, o, no| unsafe {
+                b.fmi3GetAdjointDerivative(c, u, nu, k, nk, s, ns, o, no)
+            },
+        ),
+    ];
+    let mut out = [f64::NAN; 2];
+    for (name, f) in functions {
+        // One unknown, one known, one seed, one result, unless told otherwise.
+        let call = |i: &Inst, u: *const u32, k: *const u32, s: *const f64, o: *mut f64| unsafe {
+            f(b, i.c, u, 1, k, 1, s, 1, o, 1)
+        };
+        let o = out.as_mut_ptr();
+        if !spec.info.directional_derivatives {
+            fresh().expect(ERROR, &format!("{name}: not supported"), |i| {
+                call(i, &unknown, &known, &1.0, o)
+            });
+            continue;
+        }
+        for me in spec.interfaces() {
+            let state = if me {
+                State::EventMode
+            } else {
+                State::StepMode
+            };
+            let i = fmu.reach("partials3", me, state).unwrap();
+            i.ok(call(&i, &unknown, &known, &1.0, o));
+            assert!(out[0].is_finite(), "{name}: {out:?}");
+        }
+        let bad = 999_999;
+        let message = |m: &str| format!("{name}: {m}");
+        fresh().expect(
+            ERROR,
+            &message("unknowns[0]: unknown value reference 999999"),
+            |i| call(i, &bad, &known, &1.0, o),
+        );
+        let time = model_description::FMI3_TIME_VR;
+        fresh().expect(
+            ERROR,
+            &message("knowns[0]: `time` (value reference 0)"),
+            |i| call(i, &unknown, &time, &1.0, o),
+        );
+        for seed in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            fresh().expect(
+                ERROR,
+                &message(&format!("seed[0] = {seed} is not finite")),
+                |i| call(i, &unknown, &known, &seed, o),
+            );
+        }
+        for (needle, [nu, nk, ns, no]) in [
+            ("unknowns[] is NULL", [true, false, false, false]),
+            ("knowns[] is NULL", [false, true, false, false]),
+            ("seed[] is NULL", [false, false, true, false]),
+            ("sensitivity[] is NULL", [false, false, false, true]),
+        ] {
+            fresh().expect(ERROR, &message(needle), |i| {
+                call(
+                    i,
+                    if nu { ptr::null() } else { &unknown },
+                    if nk { ptr::null() } else { &known },
+                    if ns { ptr::null() } else { &1.0 },
+                    if no { ptr::null_mut() } else { o },
+                )
+            });
+        }
+        // Every variable is a scalar: one seed and one result per reference.
+        let seeds = [1.0; 2];
+        fresh().expect(ERROR, &message("nSeed = 2"), |i| unsafe {
+            f(b, i.c, &unknown, 1, &known, 1, seeds.as_ptr(), 2, o, 1)
+        });
+        fresh().expect(ERROR, &message("nSensitivity = 2"), |i| unsafe {
+            f(b, i.c, &unknown, 1, &known, 1, seeds.as_ptr(), 1, o, 2)
+        });
+    }
+}
+
 /// Argument validation: each case returns the documented status with a log message
 /// naming what was wrong.
 pub fn arguments3(spec: &'static Spec) {
@@ -715,6 +835,7 @@ pub fn arguments3(spec: &'static Spec) {
     unsupported_instantiation3(spec);
     null_log_callback3(spec);
     other_version_instances_are_refused3(spec);
+    partial_derivatives3(spec);
 }
 
 // ---------------------------------------------------------------- threads

@@ -815,7 +815,9 @@ fn call_values(function: &str, inst: &Inst) -> Option<fmi3Status> {
 fn call_fmu_states(function: &str, inst: &Inst, donor: &Donor) -> Option<fmi3Status> {
     let (b, c) = (&inst.fmu.b, inst.c);
     let spec = inst.fmu.spec;
-    let (input, output) = (vr3(spec, spec.input), vr3(spec, spec.output));
+    let output = vr3(spec, spec.output);
+    let (unknown, known) = spec.partial();
+    let (unknown, known) = (vr3(spec, unknown), vr3(spec, known));
     let mut real = [0.0f64];
     let (mut n, mut vr, mut kind) = ([0usize; 2], [0u32], [0 as f::fmi3DependencyKind]);
     // SAFETY: every pointer is valid for the length passed; FMU states come from this
@@ -864,9 +866,9 @@ fn call_fmu_states(function: &str, inst: &Inst, donor: &Donor) -> Option<fmi3Sta
             }
             "fmi3GetDirectionalDerivative" => b.fmi3GetDirectionalDerivative(
                 c,
-                &output,
+                &unknown,
                 1,
-                &input,
+                &known,
                 1,
                 &1.0,
                 1,
@@ -874,7 +876,7 @@ fn call_fmu_states(function: &str, inst: &Inst, donor: &Donor) -> Option<fmi3Sta
                 1,
             ),
             "fmi3GetAdjointDerivative" => {
-                b.fmi3GetAdjointDerivative(c, &output, 1, &input, 1, &1.0, 1, real.as_mut_ptr(), 1)
+                b.fmi3GetAdjointDerivative(c, &unknown, 1, &known, 1, &1.0, 1, real.as_mut_ptr(), 1)
             }
             "fmi3GetOutputDerivatives" => {
                 b.fmi3GetOutputDerivatives(c, &output, 1, &1, real.as_mut_ptr(), 1)

@@ -3,9 +3,10 @@
 //! for Model Exchange", 4.2 "State Machine for Co-Simulation", and the "Allowed Function
 //! Calls" and "allowed in" text of each function, e.g. 2.2.8 on Clocks), for an FMU with
 //! `hasEventMode="false"`, no Clocks, no structural parameters, no intermediate update,
-//! `providesDirectionalDerivatives` / `providesAdjointDerivatives` /
-//! `providesPerElementDependencies` / `providesEvaluateDiscreteStates` false and
-//! `maxOutputDerivativeOrder="0"`. FMI 3.0 has no table of allowed calls like FMI 2.0's:
+//! `providesPerElementDependencies` / `providesEvaluateDiscreteStates` false,
+//! `maxOutputDerivativeOrder="0"`, and `providesDirectionalDerivatives` /
+//! `providesAdjointDerivatives` as its description declares them (the rows are the same
+//! either way). FMI 3.0 has no table of allowed calls like FMI 2.0's:
 //! the tables below are built from the state descriptions, each function row from the
 //! states whose "Allowed Function Calls" name it.
 //!
@@ -16,7 +17,7 @@
 //! the FMU rejects others for an *argument* reason); `d` allowed, the values are for
 //! debugging only; `.` not allowed. An allowed function the FMU does not provide (its
 //! capability flag is false) still answers `fmi3Error`, but never for the sequence: see
-//! `checks::NOT_PROVIDED`.
+//! `checks::not_provided`.
 //!
 //! How the text was read where it is not a table:
 //! - Super state *FMU State Settable* (2.3.1) contains every state of an instance:
