@@ -73,7 +73,7 @@ fn declare() -> Table<Plant> {
         "FlexibleSpaceRobot",
         DESCRIPTION,
         model_exchange: true,
-        directional_derivatives: false,
+        directional_derivatives: true,
         DefaultExperiment::new(0.0, 10.0, DEFAULT_RTOL, 1e-3),
     ));
     // The 20 states [x, q_m, ẋ, q̇_m] (Eq. (9)–(11)), settable before initialisation.
