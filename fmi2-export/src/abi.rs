@@ -528,11 +528,14 @@ pub unsafe fn get_directional_derivative<M: Model>(
     unsafe {
         call::<M>(c, F::GetDirectionalDerivative, |i| {
             i.provides_partials(partial)?;
+            // A copy, so that an importer passing one array as seed and result reads
+            // no value the call has written (and no reference aliases a mutable one).
+            let seed = slice(dv_known, n_known, "dvKnown[]")?.to_vec();
             i.directional_derivative(
                 partial,
                 slice(v_unknown_ref, n_unknown, "vUnknown_ref[]")?,
                 slice(v_known_ref, n_known, "vKnown_ref[]")?,
-                slice(dv_known, n_known, "dvKnown[]")?,
+                &seed,
                 slice_mut(dv_unknown, n_unknown, "dvUnknown[]")?,
             )
         })

@@ -539,6 +539,14 @@ fn fmi3_directional_and_adjoint_derivatives_are_the_models() {
         i.derivative(Partial3::Directional, &y, &x[1..], &[1.0]),
         Ok(vec![2.0, 4.0, 6.0])
     );
+    // One array as seed and sensitivity: the seed is read before anything is written.
+    let mut buffer = [1.0, -2.0];
+    let p = buffer.as_mut_ptr();
+    // SAFETY: arrays of the lengths passed.
+    let s = unsafe {
+        abi3::get_directional_derivative::<Linear>(i.c, y.as_ptr(), 2, x.as_ptr(), 2, p, 2, p, 2)
+    };
+    assert_eq!((s, buffer), (OK3, [-3.0, -5.0]));
     // No unknowns: the adjoint is 0 for every known; no knowns: nothing.
     assert_eq!(
         i.derivative(Partial3::Adjoint, &[], &x, &[]),

@@ -483,11 +483,13 @@ unsafe fn partial_derivative<M: Model>(
             partial.check_lengths(n_unknowns, n_knowns, n_seed, n_sensitivity)?;
             let unknowns = slice(unknowns, n_unknowns, "unknowns[]")?;
             let knowns = slice(knowns, n_knowns, "knowns[]")?;
-            let seed = slice(seed, n_seed, "seed[]")?;
+            // A copy, as in FMI 2.0's `get_directional_derivative`: the seed may be the
+            // sensitivity's array.
+            let seed = slice(seed, n_seed, "seed[]")?.to_vec();
             let sensitivity = slice_mut(sensitivity, n_sensitivity, "sensitivity[]")?;
             match partial {
-                Partial::Fmi3Adjoint => i.adjoint_derivative(unknowns, knowns, seed, sensitivity),
-                _ => i.directional_derivative(partial, unknowns, knowns, seed, sensitivity),
+                Partial::Fmi3Adjoint => i.adjoint_derivative(unknowns, knowns, &seed, sensitivity),
+                _ => i.directional_derivative(partial, unknowns, knowns, &seed, sensitivity),
             }
         })
     }
