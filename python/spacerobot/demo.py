@@ -2,7 +2,9 @@
 
 The paper's configuration with link B1 bent (delta11 = 1 cm), a 2 N.m pulse on motor 1
 for 0.5 s, then free motion to 10 s, co-simulated at 1 ms through FMPy. Writes
-out/open_loop.png and out/open_loop.txt and prints the summary.
+out/open_loop.png and out/open_loop.txt and prints the summary; then the linearisation
+at the paper's configuration (spacerobot-linearize: the FMU's directional derivatives)
+into out/linearize/ (A.csv ... D.csv, modes.csv, modes.md, bode.png).
 """
 
 import argparse
@@ -16,6 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from spacerobot import FMU_HELP, fmu_argument, plant_fmu  # noqa: E402
+from spacerobot import linearize as linearisation  # noqa: E402
 from spacerobot.plant import INPUTS, STATES, simulate  # noqa: E402
 
 PULSE = (0.5, 1.0, 2.0)  # start [s], end [s], tau_m1 [N.m]
@@ -61,6 +64,11 @@ def main(argv=None):
     (out / "open_loop.txt").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     print(f"wrote {out / 'open_loop.png'} and {out / 'open_loop.txt'}")
+    print()
+    try:
+        linearisation.run(fmu, out / "linearize")
+    except linearisation.LinearizeError as e:
+        parser.exit(1, f"spacerobot-demo: the linearisation: {e}\n")
 
 
 def plot(r, path):

@@ -126,8 +126,8 @@ class Linearization:
         import scipy.linalg
 
         _, s, vt = np.linalg.svd(self.A)
-        # A's singular values are those of its eigenvalues' scale squared in a second-order
-        # model; the rank cut is at rounding level of the largest.
+        # In a second-order model A's singular values go as the squares of its frequencies:
+        # a mode slower than rigid_tol times the fastest is below rigid_tol**2 here.
         null = vt[s <= rigid_tol**2 * max(s.max(initial=0.0), 1e-300)].T
         if null.shape[1] == 0:
             return []
