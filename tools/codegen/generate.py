@@ -177,9 +177,7 @@ def with_coefficients(exprs):
 # sines the chain rule through their angles (dq12 = dq1 + dq2).
 DQ1, DQ2, DQ12 = sp.symbols("dq1 dq2 dq12")
 TANGENT = {s: sp.Symbol(f"d{s.name}") for s in (QB, D11, D12, D21, D22, XD[0]) + W + XD[4:]}
-TANGENT.update(
-    {C1: -S1 * DQ1, S1: C1 * DQ1, C2: -S2 * DQ2, S2: C2 * DQ2, C12: -S12 * DQ12, S12: C12 * DQ12}
-)
+TANGENT.update({C1: -S1 * DQ1, S1: C1 * DQ1, C2: -S2 * DQ2, S2: C2 * DQ2, C12: -S12 * DQ12, S12: C12 * DQ12})
 
 
 def tangent(e):
