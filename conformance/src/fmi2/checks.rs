@@ -32,7 +32,7 @@ const NOT_PROVIDED: [&str; 2] = [
     "fmi2GetRealOutputDerivatives",
 ];
 
-/// Whether `function` is one the FMU does not provide: [`NOT_PROVIDED`], and
+/// Whether `function` is one the FMU does not provide: `NOT_PROVIDED`, and
 /// `fmi2GetDirectionalDerivative` unless the model description declares
 /// `providesDirectionalDerivative` (then a call with valid arguments must succeed).
 pub fn not_provided(spec: &Spec, function: &str) -> bool {
