@@ -113,7 +113,13 @@ impl<M: Model> Harness<M> {
                 du.as_mut_ptr(),
             )
         };
-        self.check("fmi2GetDirectionalDerivative", s);
+        let s = self.check("fmi2GetDirectionalDerivative", s);
+        if s == OK || s == WARNING {
+            assert!(
+                du.iter().all(|d| d.is_finite()),
+                "fmi2GetDirectionalDerivative returned {s} with {du:?}"
+            );
+        }
     }
 
     /// fmi2GetRealOutputDerivatives (`get`) or fmi2SetRealInputDerivatives.

@@ -102,8 +102,13 @@ impl<M: Model> Harness<M> {
     }
 
     /// One of the functions of capabilities the model description declares false
-    /// (`a.which`), with arrays of `a.n` elements (or NULL): it must not succeed.
+    /// (`a.which`), with arrays of `a.n` elements (or NULL): it must not succeed. The
+    /// partial derivatives of an FMU that declares them go to [`Self::partials`].
     pub(super) unsafe fn unsupported(&mut self, a: UnsupportedArgs) {
+        if matches!(a.which % 10, 2 | 3) && self.info.directional_derivatives {
+            // SAFETY: the caller's.
+            return unsafe { self.partials(&a, a.which % 10 == 3) };
+        }
         let (vr, _) = self.vr(a.vr, any);
         let n = a.n as usize % MAX_LEN;
         let mut b = Buffers {
@@ -124,7 +129,62 @@ impl<M: Model> Harness<M> {
             "{name}, not provided, returned {s}"
         );
     }
+
+    /// fmi3GetDirectionalDerivative (`adjoint`: fmi3GetAdjointDerivative) of an FMU that
+    /// provides them: `a.n % MAX_LEN` copies of the reference `a.vr` selects (mostly a
+    /// Float64, sometimes `time` or arbitrary) as the unknowns and the knowns, seeds by
+    /// the rest of `a.n` (1, a ramp or NaN; one seed too many, nSeed wrong, for half of
+    /// them), NULL arrays if `a.null`. A call that succeeds returns finite sensitivities.
+    unsafe fn partials(&mut self, a: &UnsupportedArgs, adjoint: bool) {
+        let (vr, _) = self.vr(a.vr, is_float64);
+        let n = a.n as usize % MAX_LEN;
+        let kind = a.n as usize / MAX_LEN;
+        let extra = usize::from(kind >= 3);
+        let vrs = vec![vr; n];
+        let seeds: Vec<f64> = (0..n + extra)
+            .map(|k| match kind % 3 {
+                0 => 1.0,
+                1 => 0.5 + k as f64,
+                _ => f64::NAN,
+            })
+            .collect();
+        let mut out = vec![f64::NAN; n];
+        let (v, sd, o) = match a.null {
+            true => (ptr::null(), ptr::null(), ptr::null_mut()),
+            false => (vrs.as_ptr(), seeds.as_ptr(), out.as_mut_ptr()),
+        };
+        let c = self.c(a.i);
+        let (name, f): (_, PartialFn) = match adjoint {
+            false => (
+                "fmi3GetDirectionalDerivative",
+                abi::get_directional_derivative::<M>,
+            ),
+            true => ("fmi3GetAdjointDerivative", abi::get_adjoint_derivative::<M>),
+        };
+        // SAFETY: a live instance or NULL, arrays of the lengths passed (or NULL).
+        let s = self.check(name, unsafe { f(c, v, n, v, n, sd, n + extra, o, n) });
+        if s == OK || s == WARNING {
+            assert!(extra == 0, "{name} accepted nSeed = {} for {n}", n + extra);
+            assert!(
+                out.iter().all(|d| d.is_finite()),
+                "{name} returned {s} with {out:?}"
+            );
+        }
+    }
 }
+
+/// `fmi3GetDirectionalDerivative` and `fmi3GetAdjointDerivative` (the same signature).
+type PartialFn = unsafe fn(
+    fmi3Instance,
+    *const u32,
+    usize,
+    *const u32,
+    usize,
+    *const f64,
+    usize,
+    *mut f64,
+    usize,
+) -> fmi3Status;
 
 /// The arguments of an unsupported function.
 struct Buffers {
@@ -162,7 +222,8 @@ impl Buffers {
         };
         let orders = [1i32; MAX_LEN];
         // SAFETY: the caller's; every array has `n` elements (or is NULL). `reals` is
-        // both the seed and the sensitivity: the FMU reads neither.
+        // both the seed and the sensitivity of an FMU without partial derivatives: it
+        // reads neither.
         unsafe {
             match which {
                 0 => {
