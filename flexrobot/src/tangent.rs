@@ -185,10 +185,12 @@ mod tests {
     #[test]
     fn tangent_matches_central_differences_at_random_points() {
         let mut rng = Rng(18);
-        let mut other = Params::default();
-        other.k_b = 2000.0;
-        other.l0 = 0.3;
-        other.rho = [2.0, 1.5];
+        let other = Params {
+            k_b: 2000.0,
+            l0: 0.3,
+            rho: [2.0, 1.5],
+            ..Params::default()
+        };
         let robots = [
             Robot::new(Params::default()).unwrap(),
             Robot::new(other).unwrap(),
