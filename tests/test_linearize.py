@@ -6,6 +6,8 @@
   moves the operating point.
 - The command line writes the matrices, the modes and the three Bode plots; an FMU it
   cannot linearise, or an unknown --at name, is a clear error with a non-zero exit.
+- An FMU we did not write, the Reference FMUs' VanDerPol (compiled here from
+  tests/third_party/reference-fmus), gives its closed-form Jacobian.
 - At random states and inputs, every column of the FMU's Jacobian (directional
   derivatives through FMPy) is the central difference of its derivatives and outputs;
   FMI 3.0's adjoint derivative is its transpose.
@@ -122,6 +124,53 @@ def test_a_third_party_pair_and_a_bad_one(fmus, tmp_path):
     assert "Traceback" not in p.stderr
 
 
+REFERENCE_FMUS = ROOT / "tests" / "third_party" / "reference-fmus"
+
+
+def reference_vanderpol(version: str, dest: Path) -> Path:
+    """The Reference FMUs' VanDerPol (tests/third_party/reference-fmus, vendored unchanged)
+    compiled by the C compiler into a binary FMU of this FMI version, for this machine."""
+    import fmpy
+
+    v = version[0]
+    platform = fmpy.platform if v == "2" else fmpy.platform_tuple
+    unzipped = dest / f"VanDerPol{v}"
+    binary = unzipped / "binaries" / platform / "VanDerPol.so"
+    binary.parent.mkdir(parents=True)
+    r = REFERENCE_FMUS
+    sources = [r / "VanDerPol" / "model.c", r / "src" / "cosimulation.c", r / "src" / f"fmi{v}Functions.c"]
+    headers = [r / "VanDerPol", r / "include", Path(fmpy.__file__).parent / "c-code"]
+    command = ["cc", "-O2", "-shared", "-fPIC", "-DDISABLE_PREFIX", f"-DFMI_VERSION={v}"]
+    command += [f"-I{h}" for h in headers] + [str(s) for s in sources] + ["-o", str(binary), "-lm"]
+    subprocess.run(command, check=True)
+    (unzipped / "modelDescription.xml").write_bytes((r / "VanDerPol" / f"FMI{v}.xml").read_bytes())
+    fmu = dest / f"VanDerPol{v}.fmu"
+    with zipfile.ZipFile(fmu, "w") as z:
+        for f in unzipped.rglob("*"):
+            z.write(f, f.relative_to(unzipped))
+    return fmu
+
+
+@pytest.mark.parametrize("version", ["2.0", "3.0"])
+def test_a_third_party_fmu_reference_vanderpol(version, tmp_path):
+    """An FMU we did not write: the Reference FMUs' VanDerPol, whose Jacobian is known in
+    closed form, through the command line and the library, at its start values and at
+    another point."""
+    fmu = reference_vanderpol(version, tmp_path)
+    p = run_script(fmu, "--out", tmp_path / "out")
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "out" / "A.csv").read_text().splitlines()[1:] == ["der(x0),0,1", "der(x1),-1,-3"]
+    for x0, x1, mu in [(2.0, 0.0, 1.0), (0.5, -1.5, 2.5)]:
+        lin = linearize(fmu, at={"x0": x0, "x1": x1, "mu": mu})
+        expected = [[0.0, 1.0], [-2 * mu * x0 * x1 - 1, mu * (1 - x0**2)]]
+        np.testing.assert_allclose(lin.A, expected, rtol=1e-15, atol=0)
+        assert lin.states == ["x0", "x1"] and lin.inputs == [] and lin.B.shape == (2, 0)
+        # the eigenvalues of A, as the modes report them
+        lam = np.linalg.eigvals(np.array(expected))
+        omegas = sorted(m.omega for m in lin.modes())
+        np.testing.assert_allclose(omegas, sorted(set(np.round(np.abs(lam), 12))), rtol=1e-12)
+
+
 def test_the_demo_writes_the_linearisation(plant_fmu, tmp_path):
     demo = Path(sys.executable).parent / "spacerobot-demo"
     p = subprocess.run([demo, "--fmu", plant_fmu, "--out", tmp_path], capture_output=True, text=True, timeout=300)
@@ -146,6 +195,16 @@ def without_directional_derivatives(fmu, folder: Path) -> Path:
     return out
 
 
+def without_binaries(fmu, folder: Path) -> Path:
+    """A copy of the FMU without its binaries/ (it cannot be loaded on any platform)."""
+    out = folder / f"nobinaries-{Path(fmu).name}"
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
+        for item in src.infolist():
+            if not item.filename.startswith("binaries/"):
+                dst.writestr(item, src.read(item))
+    return out
+
+
 @pytest.mark.parametrize("version", ["2.0", "3.0"])
 def test_what_cannot_be_linearised_is_refused_clearly(fmus, controller_fmu, tmp_path, version):
     refusals = [
@@ -153,6 +212,7 @@ def test_what_cannot_be_linearised_is_refused_clearly(fmus, controller_fmu, tmp_
         ([fmus[version], "--at", "nosuchvar=1"], "the FMU has no variable 'nosuchvar'"),
         ([fmus[version], "--at", "k_b=stiff"], "k_b=stiff: not a"),
         ([without_directional_derivatives(fmus[version], tmp_path)], "does not provide directional derivatives"),
+        ([without_binaries(fmus[version], tmp_path)], "cannot instantiate it for Model Exchange"),
     ]
     for args, message in refusals:
         p = run_script(*args, "--out", tmp_path / "out")

@@ -268,7 +268,11 @@ class ModelExchange:
     def _instantiate(self):
         from fmpy import instantiate_fmu
 
-        self.fmu = instantiate_fmu(self._unzipdir, self.md, fmi_type="ModelExchange", logger=self._log)
+        try:
+            self.fmu = instantiate_fmu(self._unzipdir, self.md, fmi_type="ModelExchange", logger=self._log)
+        except Exception as e:  # FMPy's own: no binary for this platform, a missing symbol, ...
+            said = f" The FMU said: {self.messages[-1]}" if self.messages else ""
+            raise LinearizeError(f"{self.path}: cannot instantiate it for Model Exchange: {e}.{said}") from None
 
     def _initialise(self):
         from fmpy.simulation import apply_start_values
