@@ -252,7 +252,7 @@ def test_misuse_is_fmi3_error_with_a_message(plant_fmu3):
         (lambda: fmu.enterStepMode(), "fmi3EnterStepMode: illegal call sequence (state StepMode)"),
         (lambda: fmu.enterEventMode(), "illegal call sequence"),
         (lambda: fmu.enterConfigurationMode(), "no structural parameters"),
-        (lambda: fmu.getDirectionalDerivative([vr["q1"]], [vr["tau_m1"]], [1.0]), "providesDirectionalDerivatives"),
+        (lambda: fmu.getDirectionalDerivative([vr["q1"]], [vr["k_b"]], [1.0]), "with respect to k_b"),
         (lambda: fmu.getOutputDerivatives([vr["q1"]], [1]), "maxOutputDerivativeOrder"),
         (lambda: fmu.doStep(0.0, -1.0), "communicationStepSize -1 must be positive"),
         (lambda: fmu.doStep(0.5, STEP), "is not the FMU's current time"),

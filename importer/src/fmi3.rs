@@ -8,9 +8,22 @@ use std::path::Path;
 use std::ptr;
 use std::sync::{Arc, Mutex};
 
-use fmi_sys::fmi3::{Fmi3Binding, fmi3Instance, fmi3Status};
+use fmi_sys::fmi3::{Fmi3Binding, fmi3Float64, fmi3Instance, fmi3Status, fmi3ValueReference};
 
 use crate::{CallError, LogLine};
+
+/// The C signature shared by `fmi3GetDirectionalDerivative` and `fmi3GetAdjointDerivative`.
+type PartialDerivative = unsafe extern "C" fn(
+    fmi3Instance,
+    *const fmi3ValueReference,
+    usize,
+    *const fmi3ValueReference,
+    usize,
+    *const fmi3Float64,
+    usize,
+    *mut fmi3Float64,
+    usize,
+) -> fmi3Status;
 
 /// The outcome of an FMI 3.0 call (its status numbers are FMI 2.0's).
 fn check(function: &'static str, status: fmi3Status) -> Result<(), CallError> {
@@ -229,28 +242,23 @@ impl Slave3 {
         seed: &[f64],
         sensitivity: &mut [f64],
     ) -> Result<(), CallError> {
-        let b = &self.lib.binding;
-        if b.fmi3GetDirectionalDerivative.is_err() {
-            return Err(CallError::Missing {
-                function: "fmi3GetDirectionalDerivative",
-            });
-        }
         assert_eq!(knowns.len(), seed.len());
         assert_eq!(unknowns.len(), sensitivity.len());
-        // SAFETY: `self.c` is live; every array has the length passed with it.
-        check("fmi3GetDirectionalDerivative", unsafe {
-            b.fmi3GetDirectionalDerivative(
-                self.c,
-                unknowns.as_ptr(),
-                unknowns.len(),
-                knowns.as_ptr(),
-                knowns.len(),
-                seed.as_ptr(),
-                seed.len(),
-                sensitivity.as_mut_ptr(),
-                sensitivity.len(),
-            )
-        })
+        let f = self
+            .lib
+            .binding
+            .fmi3GetDirectionalDerivative
+            .as_ref()
+            .ok()
+            .copied();
+        self.partial(
+            "fmi3GetDirectionalDerivative",
+            f,
+            unknowns,
+            knowns,
+            seed,
+            sensitivity,
+        )
     }
 
     /// `fmi3GetAdjointDerivative` (FMI 3.0 section 2.2.11): `sensitivity[j]` = Σ_i
@@ -263,17 +271,39 @@ impl Slave3 {
         seed: &[f64],
         sensitivity: &mut [f64],
     ) -> Result<(), CallError> {
-        let b = &self.lib.binding;
-        if b.fmi3GetAdjointDerivative.is_err() {
-            return Err(CallError::Missing {
-                function: "fmi3GetAdjointDerivative",
-            });
-        }
         assert_eq!(unknowns.len(), seed.len());
         assert_eq!(knowns.len(), sensitivity.len());
+        let f = self
+            .lib
+            .binding
+            .fmi3GetAdjointDerivative
+            .as_ref()
+            .ok()
+            .copied();
+        self.partial(
+            "fmi3GetAdjointDerivative",
+            f,
+            unknowns,
+            knowns,
+            seed,
+            sensitivity,
+        )
+    }
+
+    /// One of the two partial-derivative functions, which share their C signature.
+    fn partial(
+        &mut self,
+        function: &'static str,
+        f: Option<PartialDerivative>,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+    ) -> Result<(), CallError> {
+        let f = f.ok_or(CallError::Missing { function })?;
         // SAFETY: `self.c` is live; every array has the length passed with it.
-        check("fmi3GetAdjointDerivative", unsafe {
-            b.fmi3GetAdjointDerivative(
+        check(function, unsafe {
+            f(
                 self.c,
                 unknowns.as_ptr(),
                 unknowns.len(),
