@@ -17,7 +17,6 @@ use fmi2_export::serial::{Reader, Writer};
 use fmi2_export::table::Table;
 use fmi2_export::{Context, Experiment, Model, ModelError, ModelResult};
 use numerics::integrate::{ConfigError, IntegrateError, Integrator, Method, Tolerances};
-use std::collections::HashMap;
 use std::sync::OnceLock;
 
 fmi2_export::choice! {
@@ -116,9 +115,15 @@ enum Quantity {
 }
 
 impl Quantity {
-    /// The quantity of every value reference that has one, from the variables' names.
-    fn of_references() -> &'static HashMap<u32, Quantity> {
-        static MAP: OnceLock<HashMap<u32, Quantity>> = OnceLock::new();
+    /// The quantity of the Real value reference `vr`, if it has one.
+    fn of(vr: u32) -> Option<Quantity> {
+        Self::by_reference().get(vr as usize).copied().flatten()
+    }
+
+    /// The quantity of every value reference that has one (indexed by the value
+    /// reference: the table's are small and dense), from the variables' names.
+    fn by_reference() -> &'static [Option<Quantity>] {
+        static MAP: OnceLock<Vec<Option<Quantity>>> = OnceLock::new();
         MAP.get_or_init(|| {
             let info = Plant::info();
             let vr = |name: &str| info.vr(name).expect("a declared variable");
@@ -126,19 +131,27 @@ impl Quantity {
                 true => COORDINATES[i].der,
                 false => COORDINATES[i - N_DOF].accel,
             };
-            let mut map = HashMap::new();
+            let mut pairs = vec![(vr("energy"), Quantity::Energy)];
             for i in 0..N_STATES {
-                map.insert(vr(state_name(i)), Quantity::State(i));
-                map.insert(vr(derivative_name(i)), Quantity::Derivative(i));
+                pairs.push((vr(state_name(i)), Quantity::State(i)));
+                pairs.push((vr(derivative_name(i)), Quantity::Derivative(i)));
             }
             for (i, (name, _)) in variables::INPUTS.iter().enumerate() {
-                map.insert(vr(name), Quantity::Input(i));
+                pairs.push((vr(name), Quantity::Input(i)));
             }
             for (i, (name, ..)) in variables::DEFLECTIONS.iter().enumerate() {
-                map.insert(vr(name), Quantity::Deflection(i));
+                pairs.push((vr(name), Quantity::Deflection(i)));
             }
-            map.insert(vr("energy"), Quantity::Energy);
-            map
+            let len = pairs
+                .iter()
+                .map(|(vr, _)| *vr as usize + 1)
+                .max()
+                .unwrap_or(0);
+            let mut quantities = vec![None; len];
+            for (vr, q) in pairs {
+                quantities[vr as usize] = Some(q);
+            }
+            quantities
         })
     }
 }
@@ -289,13 +302,12 @@ impl Model for Plant {
         seed: &[f64],
         out: &mut [f64],
     ) -> ModelResult {
-        let quantities = Quantity::of_references();
         let mut dy = State::zeros();
         let mut du = [0.0; 6];
         for (vr, s) in knowns.iter().zip(seed) {
-            match quantities.get(vr) {
-                Some(Quantity::State(i)) => dy[*i] += s,
-                Some(Quantity::Input(i)) => du[*i] += s,
+            match Quantity::of(*vr) {
+                Some(Quantity::State(i)) => dy[i] += s,
+                Some(Quantity::Input(i)) => du[i] += s,
                 _ => {
                     return Err(ModelError::error(format!(
                         "cannot differentiate with respect to {}: the plant's directional \
@@ -311,8 +323,8 @@ impl Model for Plant {
             d: [du[3], du[4], du[5]],
         };
         let needs_dynamics = unknowns.iter().any(|vr| {
-            matches!(quantities.get(vr), Some(Quantity::Derivative(i)) if *i >= N_DOF)
-                || matches!(quantities.get(vr), Some(Quantity::Energy))
+            matches!(Quantity::of(*vr), Some(Quantity::Derivative(i)) if i >= N_DOF)
+                || matches!(Quantity::of(*vr), Some(Quantity::Energy))
         });
         let robot = self.robot()?;
         let tangent = match needs_dynamics {
@@ -329,11 +341,11 @@ impl Model for Plant {
         };
         let (d_sigma, d_sigma_dot) = joint_deflection(&dy);
         for (o, vr) in out.iter_mut().zip(unknowns) {
-            *o = match (quantities.get(vr), &tangent, &d_dynamics) {
-                (Some(Quantity::State(i)), _, _) => dy[*i],
-                (Some(Quantity::Derivative(i)), _, _) if *i < N_DOF => dy[N_DOF + i],
-                (Some(Quantity::Derivative(i)), _, Some(d)) => d[*i],
-                (Some(Quantity::Deflection(i)), _, _) => [d_sigma, d_sigma_dot].as_flattened()[*i],
+            *o = match (Quantity::of(*vr), &tangent, &d_dynamics) {
+                (Some(Quantity::State(i)), _, _) => dy[i],
+                (Some(Quantity::Derivative(i)), _, _) if i < N_DOF => dy[N_DOF + i],
+                (Some(Quantity::Derivative(i)), _, Some(d)) => d[i],
+                (Some(Quantity::Deflection(i)), _, _) => [d_sigma, d_sigma_dot].as_flattened()[i],
                 (Some(Quantity::Energy), Some(t), _) => t.energy(&dy),
                 _ => {
                     return Err(ModelError::error(format!(

@@ -80,6 +80,15 @@ trait Exercised {
     -> Result<(), CallError>;
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), CallError>;
     fn get_reals(&mut self, vr: &[u32], values: &mut [f64]) -> Result<(), CallError>;
+    /// The partial derivatives the FMU provides: the directional derivative (and in
+    /// FMI 3.0 the adjoint one) of `unknowns` by `knowns` along `seed`, into `out`.
+    fn partials(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), CallError>;
 }
 
 impl Exercised for Slave {
@@ -96,6 +105,15 @@ impl Exercised for Slave {
     fn get_reals(&mut self, vr: &[u32], values: &mut [f64]) -> Result<(), CallError> {
         self.get_real(vr, values)
     }
+    fn partials(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), CallError> {
+        self.get_directional_derivative(unknowns, knowns, seed, out)
+    }
 }
 
 impl Exercised for Slave3 {
@@ -111,6 +129,18 @@ impl Exercised for Slave3 {
     }
     fn get_reals(&mut self, vr: &[u32], values: &mut [f64]) -> Result<(), CallError> {
         self.get_float64(vr, values)
+    }
+    fn partials(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), CallError> {
+        self.get_directional_derivative(unknowns, knowns, seed, out)?;
+        // the adjoint: a seed per unknown, a sensitivity per known
+        let mut sensitivity = vec![0.0; knowns.len()];
+        self.get_adjoint_derivative(unknowns, knowns, out, &mut sensitivity)
     }
 }
 
@@ -141,6 +171,20 @@ fn exercise<S: Exercised>(
         })
         .collect();
     let mut values = vec![0.0; reals.len()];
+    // The state derivatives by the states (when provided): the plant's Jacobian.
+    let derivatives = &info.structure.derivatives;
+    let (unknowns, knowns): (Vec<u32>, Vec<u32>) = match info.directional_derivatives {
+        true => derivatives
+            .iter()
+            .filter_map(|d| {
+                let der = info.real(d.vr)?;
+                Some((vr(der), vr(info.real(der.derivative_of()?)?)))
+            })
+            .unzip(),
+        false => (Vec::new(), Vec::new()),
+    };
+    let seed = vec![1.0; knowns.len()];
+    let mut partials = vec![0.0; unknowns.len()];
     let h = 1e-3;
     let began = Instant::now();
     for cycle in 0..plan.cycles {
@@ -160,6 +204,11 @@ fn exercise<S: Exercised>(
                     "cycle {cycle}: vr {} is {}",
                     reals[bad], values[bad]
                 ));
+            }
+            if !unknowns.is_empty() {
+                slave
+                    .partials(&unknowns, &knowns, &seed, &mut partials)
+                    .map_err(fail)?;
             }
         }
         drop(slave); // fmi*FreeInstance
