@@ -260,16 +260,43 @@ class ModelExchange:
         return {name: _typed(self.variables[name], value) for name, value in at.items()}
 
     def _log(self, *args):
-        """The FMU's log callback (FMI 2.0 and 3.0 both end in status, category, message)."""
+        """The FMU's log callback (FMI 2.0 and 3.0 both end in status, category, message;
+        FMI 2.0's message is the FMU's format string, see `_instantiate`)."""
         status, message = args[-3], args[-1]
         text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        if not self.fmi3:
+            text = text.replace("%%", "%")
         self.messages.append(f"[{['OK', 'WARNING', 'DISCARD', 'ERROR', 'FATAL', 'PENDING'][min(status, 5)]}] {text}")
 
     def _instantiate(self):
-        from fmpy import instantiate_fmu
+        """The Model Exchange instance, logging into `messages`. In FMI 2.0 not through
+        `fmpy.instantiate_fmu(logger=...)`: that routes the logger through FMPy's native
+        proxy, which keeps the last logger it was given in a process-wide variable; freed
+        with this instance, it would then be called by the next FMU in the process that logs
+        through FMPy's default callbacks (a crash). Our own callbacks, kept with the
+        instance, without the proxy: the message arrives unformatted (as the FMU's format
+        string)."""
+        from fmpy import calloc, free, instantiate_fmu
+        from fmpy.fmi2 import (
+            FMU2Model,
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+        )
 
         try:
-            self.fmu = instantiate_fmu(self._unzipdir, self.md, fmi_type="ModelExchange", logger=self._log)
+            if self.fmi3:
+                self.fmu = instantiate_fmu(self._unzipdir, self.md, fmi_type="ModelExchange", logger=self._log)
+                return
+            self._callbacks = callbacks = fmi2CallbackFunctions()
+            callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+            callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+            callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            identifier = self.md.modelExchange.modelIdentifier
+            fmu = FMU2Model(guid=self.md.guid, unzipDirectory=self._unzipdir, modelIdentifier=identifier)
+            fmu.instantiate(callbacks=callbacks)
+            self.fmu = fmu
         except Exception as e:  # FMPy's own: no binary for this platform, a missing symbol, ...
             said = f" The FMU said: {self.messages[-1]}" if self.messages else ""
             raise LinearizeError(f"{self.path}: cannot instantiate it for Model Exchange: {e}.{said}") from None
