@@ -40,6 +40,30 @@ pub struct Inputs {
     pub d: [f64; 3],
 }
 
+impl Inputs {
+    /// The inputs from [τ0, τ_m1, τ_m2, d0, d1, d2] (the plant FMU's order).
+    #[inline]
+    pub fn from_array(u: [f64; 6]) -> Self {
+        Self {
+            tau0: u[0],
+            tau_m: [u[1], u[2]],
+            d: [u[3], u[4], u[5]],
+        }
+    }
+
+    /// [τ0, τ_m1, τ_m2, d0, d1, d2].
+    pub fn to_array(&self) -> [f64; 6] {
+        let (t, d) = (self.tau_m, self.d);
+        [self.tau0, t[0], t[1], d[0], d[1], d[2]]
+    }
+
+    /// Whether every component is finite.
+    #[inline(always)]
+    pub fn is_finite(&self) -> bool {
+        self.tau0.is_finite() && self.tau_m.iter().chain(&self.d).all(|v| v.is_finite())
+    }
+}
+
 /// Why the accelerations could not be computed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum DynamicsError {
@@ -190,7 +214,7 @@ impl Robot {
         if first_non_finite(y).is_some() {
             return Err(DynamicsError::NonFinite { what: "the state" });
         }
-        if !(u.tau0.is_finite() && u.tau_m.iter().chain(&u.d).all(|v| v.is_finite())) {
+        if !u.is_finite() {
             return Err(DynamicsError::NonFinite { what: "an input" });
         }
         let (x, x_dot) = split(y);

@@ -62,7 +62,7 @@ impl Tangent<'_> {
                 what: "the state direction",
             });
         }
-        if !(du.tau0.is_finite() && du.tau_m.iter().chain(&du.d).all(|v| v.is_finite())) {
+        if !du.is_finite() {
             return Err(DynamicsError::NonFinite {
                 what: "the input direction",
             });
@@ -157,26 +157,18 @@ mod tests {
         } else {
             du[j - N_STATES] = 1.0;
         }
-        let du = Inputs {
-            tau0: du[0],
-            tau_m: [du[1], du[2]],
-            d: [du[3], du[4], du[5]],
-        };
-        (dy, du)
+        (dy, Inputs::from_array(du))
+    }
+
+    /// a + s b, component by component.
+    fn sum(a: &Inputs, b: &Inputs, s: f64) -> Inputs {
+        let (a, b) = (a.to_array(), b.to_array());
+        Inputs::from_array(std::array::from_fn(|i| a[i] + s * b[i]))
     }
 
     fn shifted(y: &State, u: &Inputs, j: usize, h: f64) -> (State, Inputs) {
         let (dy, du) = unit(j);
-        let u = Inputs {
-            tau0: u.tau0 + h * du.tau0,
-            tau_m: [u.tau_m[0] + h * du.tau_m[0], u.tau_m[1] + h * du.tau_m[1]],
-            d: [
-                u.d[0] + h * du.d[0],
-                u.d[1] + h * du.d[1],
-                u.d[2] + h * du.d[2],
-            ],
-        };
-        (y + dy * h, u)
+        (y + dy * h, sum(u, &du, h))
     }
 
     /// Every column of ∂ẏ/∂(y, u) and of ∂E/∂y equals fourth-order central differences to
@@ -240,12 +232,7 @@ mod tests {
         let t = robot.tangent(&y, &u).unwrap();
         let (a, b) = (random_state(&mut rng), random_state(&mut rng));
         let (ua, ub) = (random_inputs(&mut rng), random_inputs(&mut rng));
-        let sum = Inputs {
-            tau0: ua.tau0 + ub.tau0,
-            tau_m: [ua.tau_m[0] + ub.tau_m[0], ua.tau_m[1] + ub.tau_m[1]],
-            d: [ua.d[0] + ub.d[0], ua.d[1] + ub.d[1], ua.d[2] + ub.d[2]],
-        };
-        let lhs = t.apply(&(a + b), &sum).unwrap();
+        let lhs = t.apply(&(a + b), &sum(&ua, &ub, 1.0)).unwrap();
         let rhs = t.apply(&a, &ua).unwrap() + t.apply(&b, &ub).unwrap();
         assert!((lhs - rhs).norm() <= 1e-12 * rhs.norm());
     }

@@ -169,12 +169,7 @@ fn dynamics_error(e: DynamicsError) -> ModelError {
 
 impl Plant {
     fn inputs(&self) -> Inputs {
-        let u = &self.inputs;
-        Inputs {
-            tau0: u[0],
-            tau_m: [u[1], u[2]],
-            d: [u[3], u[4], u[5]],
-        }
+        Inputs::from_array(self.inputs)
     }
 
     /// The robot: the running one, or (before initialisation ends) one built from the
@@ -317,11 +312,7 @@ impl Model for Plant {
                 }
             }
         }
-        let du = Inputs {
-            tau0: du[0],
-            tau_m: [du[1], du[2]],
-            d: [du[3], du[4], du[5]],
-        };
+        let du = Inputs::from_array(du);
         let needs_dynamics = unknowns.iter().any(|vr| {
             matches!(Quantity::of(*vr), Some(Quantity::Derivative(i)) if i >= N_DOF)
                 || matches!(Quantity::of(*vr), Some(Quantity::Energy))
