@@ -15,11 +15,11 @@
 //! are linear too. Nothing is a difference quotient: the result is exact up to rounding.
 //!
 //! [`Tangent`] evaluates D, ẍ and ẏ once; every direction ([`Tangent::apply`]) then costs
-//! one tangent of D and h, one product δD ẍ and one solve.
+//! one tangent of D and h, one product δD ẍ and one solve, and gives δẏ and δE together.
 
 use crate::dynamics::{DynamicsError, Inputs, Robot};
 use crate::generated::{lagrangian_tangent, mass_solve};
-use crate::state::{DELTA, Mat8, N_DOF, QB, QM, State, Vec8, joint_deflection, split};
+use crate::state::{DELTA, Mat8, N_DOF, N_X, QB, QM, State, Vec8, joint_deflection, split};
 use numerics::finite::first_non_finite;
 
 /// The model at one state and input: what every directional derivative there needs.
@@ -33,9 +33,20 @@ pub struct Tangent<'a> {
     dy: State,
 }
 
+/// The derivatives along one direction (δy, δu).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Variation {
+    /// δẏ.
+    pub derivative: State,
+    /// δE, of the energy [`Robot::energy`] (which depends on the state only).
+    pub energy: f64,
+}
+
 impl Robot {
     /// The linearisation at (y, u): D(x) and ẏ evaluated once (the same checks and errors
-    /// as [`Robot::derivative`]).
+    /// as [`Robot::derivative`]). D is evaluated again here rather than handed out by
+    /// `derivative`: returning it would cost every integration step a copy
+    /// (docs/PERFORMANCE.md, "tried and dropped").
     pub fn tangent(&self, y: &State, u: &Inputs) -> Result<Tangent<'_>, DynamicsError> {
         let dy = self.derivative(y, u)?;
         let (x, x_dot) = split(y);
@@ -55,8 +66,8 @@ impl Tangent<'_> {
         &self.dy
     }
 
-    /// δẏ: the derivative of ẏ along the state direction `dy` and the input direction `du`.
-    pub fn apply(&self, dy: &State, du: &Inputs) -> Result<State, DynamicsError> {
+    /// δẏ and δE along the state direction `dy` and the input direction `du`.
+    pub fn apply(&self, dy: &State, du: &Inputs) -> Result<Variation, DynamicsError> {
         if first_non_finite(dy).is_some() {
             return Err(DynamicsError::NonFinite {
                 what: "the state direction",
@@ -72,22 +83,23 @@ impl Tangent<'_> {
         let (dx, dx_dot) = split(dy);
         let (dd, dh) =
             lagrangian_tangent::mass_and_bias_tangent(&r.coefficients, &x, &x_dot, &dx, &dx_dot);
-        let x_ddot: Vec8 = self.dy.fixed_rows::<8>(N_DOF).into_owned();
+        let x_ddot: Vec8 = self.dy.fixed_rows::<N_X>(N_DOF).into_owned();
         let rhs = r.forces(dy, du) - dh - dd * x_ddot;
         let dx_ddot =
             mass_solve::solve(&self.d, &rhs).ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
-        Ok(r.assemble(dy, du, &dx_ddot))
+        Ok(Variation {
+            derivative: r.assemble(dy, du, &dx_ddot),
+            energy: self.energy(dy, &dd),
+        })
     }
 
-    /// δE: the derivative of the energy [`Robot::energy`] along the state direction `dy`,
+    /// δE along `dy`, with δD the tangent of D along it:
     /// δE = ẋᵀ D δẋ + ½ ẋᵀ δD ẋ + Σ J_m q̇_m δq̇_m + k_b q_b δq_b + Σ k_δ δ δδ + Σ K_m σ δσ.
-    pub fn energy(&self, dy: &State) -> f64 {
+    fn energy(&self, dy: &State, dd: &Mat8) -> f64 {
         let r = self.robot;
         let p = r.params();
-        let (x, x_dot) = split(&self.y);
-        let (dx, dx_dot) = split(dy);
-        let (dd, _) =
-            lagrangian_tangent::mass_and_bias_tangent(&r.coefficients, &x, &x_dot, &dx, &dx_dot);
+        let (_, x_dot) = split(&self.y);
+        let (_, dx_dot) = split(dy);
         let (sigma, _) = joint_deflection(&self.y);
         let (d_sigma, _) = joint_deflection(dy);
         let k_delta = r.modal_stiffness();
@@ -207,13 +219,14 @@ mod tests {
                 let (p1, p2, m1, m2) = (f(1.0), f(2.0), f(-1.0), f(-2.0));
                 let fd = (8.0 * (p1.0 - m1.0) - (p2.0 - m2.0)) / (12.0 * h);
                 let (dy, du) = unit(j);
-                let exact = t.apply(&dy, &du).unwrap();
+                let variation = t.apply(&dy, &du).unwrap();
+                let exact = variation.derivative;
                 let error = (exact - fd).norm() / exact.norm().max(1e-12);
                 worst = worst.max(error);
                 assert!(error < 1e-6, "point {n}, column {j}: {error:e}");
                 if j < N_STATES {
                     let fd_e = (8.0 * (p1.1 - m1.1) - (p2.1 - m2.1)) / (12.0 * h);
-                    let e = t.energy(&dy);
+                    let e = variation.energy;
                     let error = (e - fd_e).abs() / e.abs().max(1e-9);
                     assert!(error < 1e-6, "point {n}, energy column {j}: {error:e}");
                 }
@@ -232,8 +245,9 @@ mod tests {
         let t = robot.tangent(&y, &u).unwrap();
         let (a, b) = (random_state(&mut rng), random_state(&mut rng));
         let (ua, ub) = (random_inputs(&mut rng), random_inputs(&mut rng));
-        let lhs = t.apply(&(a + b), &sum(&ua, &ub, 1.0)).unwrap();
-        let rhs = t.apply(&a, &ua).unwrap() + t.apply(&b, &ub).unwrap();
+        let apply = |dy: &State, du: &Inputs| t.apply(dy, du).unwrap().derivative;
+        let lhs = apply(&(a + b), &sum(&ua, &ub, 1.0));
+        let rhs = apply(&a, &ua) + apply(&b, &ub);
         assert!((lhs - rhs).norm() <= 1e-12 * rhs.norm());
     }
 
@@ -248,7 +262,7 @@ mod tests {
         let mut a = nalgebra::SMatrix::<f64, N_STATES, N_STATES>::zeros();
         for j in 0..N_STATES {
             let (dy, du) = unit(j);
-            a.set_column(j, &t.apply(&dy, &du).unwrap());
+            a.set_column(j, &t.apply(&dy, &du).unwrap().derivative);
         }
         let identity = nalgebra::SMatrix::<f64, N_DOF, N_DOF>::identity();
         assert_eq!(a.fixed_view::<N_DOF, N_DOF>(0, N_DOF), identity);
