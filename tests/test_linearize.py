@@ -257,7 +257,7 @@ class Point:
         self.set_real = self.fmu.setFloat64 if m.fmi3 else self.fmu.setReal
         self._der = self.fmu.getContinuousStateDerivatives if m.fmi3 else self.fmu.getDerivatives
         self.dx = np.zeros(self.nx)
-        self.unknowns = [v.valueReference for v in m.derivatives + m.outputs]
+        self.unknowns = m.derivatives + m.outputs
         self.outputs = [v.valueReference for v in m.outputs]
         self.inputs = [v.valueReference for v in m.inputs]
 
@@ -270,9 +270,6 @@ class Point:
         """der(x) and y, as the unknowns are ordered."""
         self._der(self.dx.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), self.nx)
         return np.concatenate([self.dx, self.get_real(self.outputs)])
-
-    def column(self, known_vr):
-        return np.array(self.fmu.getDirectionalDerivative(self.unknowns, [known_vr], [1.0]))
 
 
 def central_difference(point, x, u, j, rate: bool):
@@ -305,12 +302,12 @@ def test_directional_derivatives_are_the_central_differences(fmus, version):
     adjoint_worst = 0.0
     with ModelExchange(fmus[version]) as m:
         point = Point(m)
-        knowns = [v.valueReference for v in m.states + m.inputs]
-        names = [v.name for v in m.states + m.inputs]
+        knowns = m.states + m.inputs
+        names = [v.name for v in knowns]
         for k in range(POINTS):
             x, u = random_point(rng, [v.name for v in m.states], point.inputs)
             point.set(x, u)
-            J = np.array([point.column(vr) for vr in knowns]).T  # [A B; C D]
+            J = m.jacobian(point.unknowns, knowns)  # [A B; C D]: what linearize() returns
             for j in range(len(knowns)):
                 norm = np.linalg.norm(J[:, j])
                 difference = central_difference(point, x, u, j, rate=names[j].endswith("_dot"))
@@ -319,7 +316,8 @@ def test_directional_derivatives_are_the_central_differences(fmus, version):
                     worst, worst_at = error, (k, names[j], norm)
             if m.fmi3:
                 seed = rng.standard_normal(len(point.unknowns))
-                adjoint = np.array(m.fmu.getAdjointDerivative(point.unknowns, knowns, seed, len(knowns)))
+                unknown_vrs, known_vrs = ([v.valueReference for v in vs] for vs in (point.unknowns, knowns))
+                adjoint = np.array(m.fmu.getAdjointDerivative(unknown_vrs, known_vrs, seed, len(knowns)))
                 adjoint_worst = max(adjoint_worst, np.linalg.norm(adjoint - J.T @ seed) / np.linalg.norm(J.T @ seed))
     print(f"FMI {version}: worst column error {worst:.2e} (point, known, column norm: {worst_at})")
     assert worst < 1e-6, worst_at
