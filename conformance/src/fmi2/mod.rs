@@ -19,7 +19,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock};
 
 pub use fmi_sys::fmi2::{self as f, Fmi2Binding, fmi2Component, fmi2FMUstate, fmi2Status};
-use model_description::{Kind, ModelInfo};
+use model_description::ModelInfo;
 pub use standard::State;
 
 pub const OK: fmi2Status = f::fmi2Status_fmi2OK;
@@ -76,17 +76,8 @@ impl Spec {
     /// state; without continuous states, the output by the input.
     pub fn partial(&self) -> (u32, u32) {
         let info = self.info;
-        let derivative =
-            info.structure
-                .derivatives
-                .first()
-                .and_then(|d| match info.real(d.vr)?.kind {
-                    Kind::Real {
-                        derivative_of: Some(state),
-                        ..
-                    } => Some((d.vr, state)),
-                    _ => None,
-                });
+        let derivative = (info.structure.derivatives.first())
+            .and_then(|d| Some((d.vr, info.real(d.vr)?.derivative_of()?)));
         derivative.unwrap_or((self.output, self.input))
     }
 }
