@@ -313,9 +313,11 @@ impl Model for Plant {
             }
         }
         let du = Inputs::from_array(du);
-        let needs_dynamics = unknowns.iter().any(|vr| {
-            matches!(Quantity::of(*vr), Some(Quantity::Derivative(i)) if i >= N_DOF)
-                || matches!(Quantity::of(*vr), Some(Quantity::Energy))
+        let needs_dynamics = (unknowns.iter()).any(|vr| {
+            matches!(
+                Quantity::of(*vr),
+                Some(Quantity::Derivative(N_DOF..) | Quantity::Energy)
+            )
         });
         let robot = self.robot()?;
         let variation = match needs_dynamics {
