@@ -15,7 +15,9 @@
 //! are linear too. Nothing is a difference quotient: the result is exact up to rounding.
 //!
 //! [`Tangent`] evaluates D, ẍ and ẏ once; every direction ([`Tangent::apply`]) then costs
-//! one tangent of D and h, one product δD ẍ and one solve, and gives δẏ and δE together.
+//! one tangent of D and h, one product δD ẍ and one solve; δE ([`Tangent::energy`]) one
+//! tangent of D and two products. (Both from one tangent of D made a column that asks for
+//! δẏ alone dearer: docs/PERFORMANCE.md, "tried and dropped".)
 
 use crate::dynamics::{DynamicsError, Inputs, Robot};
 use crate::generated::{lagrangian_tangent, mass_solve};
@@ -31,15 +33,6 @@ pub struct Tangent<'a> {
     d: Mat8,
     /// ẏ = f(y, u).
     dy: State,
-}
-
-/// The derivatives along one direction (δy, δu).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Variation {
-    /// δẏ.
-    pub derivative: State,
-    /// δE, of the energy [`Robot::energy`] (which depends on the state only).
-    pub energy: f64,
 }
 
 impl Robot {
@@ -66,8 +59,8 @@ impl Tangent<'_> {
         &self.dy
     }
 
-    /// δẏ and δE along the state direction `dy` and the input direction `du`.
-    pub fn apply(&self, dy: &State, du: &Inputs) -> Result<Variation, DynamicsError> {
+    /// δẏ: the derivative of ẏ along the state direction `dy` and the input direction `du`.
+    pub fn apply(&self, dy: &State, du: &Inputs) -> Result<State, DynamicsError> {
         if first_non_finite(dy).is_some() {
             return Err(DynamicsError::NonFinite {
                 what: "the state direction",
@@ -87,19 +80,18 @@ impl Tangent<'_> {
         let rhs = r.forces(dy, du) - dh - dd * x_ddot;
         let dx_ddot =
             mass_solve::solve(&self.d, &rhs).ok_or(DynamicsError::MassMatrixNotPositiveDefinite)?;
-        Ok(Variation {
-            derivative: r.assemble(dy, du, &dx_ddot),
-            energy: self.energy(dy, &dd),
-        })
+        Ok(r.assemble(dy, du, &dx_ddot))
     }
 
-    /// δE along `dy`, with δD the tangent of D along it:
+    /// δE: the derivative of the energy [`Robot::energy`] along the state direction `dy`,
     /// δE = ẋᵀ D δẋ + ½ ẋᵀ δD ẋ + Σ J_m q̇_m δq̇_m + k_b q_b δq_b + Σ k_δ δ δδ + Σ K_m σ δσ.
-    fn energy(&self, dy: &State, dd: &Mat8) -> f64 {
+    pub fn energy(&self, dy: &State) -> f64 {
         let r = self.robot;
         let p = r.params();
-        let (_, x_dot) = split(&self.y);
-        let (_, dx_dot) = split(dy);
+        let (x, x_dot) = split(&self.y);
+        let (dx, dx_dot) = split(dy);
+        let (dd, _) =
+            lagrangian_tangent::mass_and_bias_tangent(&r.coefficients, &x, &x_dot, &dx, &dx_dot);
         let (sigma, _) = joint_deflection(&self.y);
         let (d_sigma, _) = joint_deflection(dy);
         let k_delta = r.modal_stiffness();
@@ -219,14 +211,13 @@ mod tests {
                 let (p1, p2, m1, m2) = (f(1.0), f(2.0), f(-1.0), f(-2.0));
                 let fd = (8.0 * (p1.0 - m1.0) - (p2.0 - m2.0)) / (12.0 * h);
                 let (dy, du) = unit(j);
-                let variation = t.apply(&dy, &du).unwrap();
-                let exact = variation.derivative;
+                let exact = t.apply(&dy, &du).unwrap();
                 let error = (exact - fd).norm() / exact.norm().max(1e-12);
                 worst = worst.max(error);
                 assert!(error < 1e-6, "point {n}, column {j}: {error:e}");
                 if j < N_STATES {
                     let fd_e = (8.0 * (p1.1 - m1.1) - (p2.1 - m2.1)) / (12.0 * h);
-                    let e = variation.energy;
+                    let e = t.energy(&dy);
                     let error = (e - fd_e).abs() / e.abs().max(1e-9);
                     assert!(error < 1e-6, "point {n}, energy column {j}: {error:e}");
                 }
@@ -245,7 +236,7 @@ mod tests {
         let t = robot.tangent(&y, &u).unwrap();
         let (a, b) = (random_state(&mut rng), random_state(&mut rng));
         let (ua, ub) = (random_inputs(&mut rng), random_inputs(&mut rng));
-        let apply = |dy: &State, du: &Inputs| t.apply(dy, du).unwrap().derivative;
+        let apply = |dy: &State, du: &Inputs| t.apply(dy, du).unwrap();
         let lhs = apply(&(a + b), &sum(&ua, &ub, 1.0));
         let rhs = apply(&a, &ua) + apply(&b, &ub);
         assert!((lhs - rhs).norm() <= 1e-12 * rhs.norm());
@@ -262,7 +253,7 @@ mod tests {
         let mut a = nalgebra::SMatrix::<f64, N_STATES, N_STATES>::zeros();
         for j in 0..N_STATES {
             let (dy, du) = unit(j);
-            a.set_column(j, &t.apply(&dy, &du).unwrap().derivative);
+            a.set_column(j, &t.apply(&dy, &du).unwrap());
         }
         let identity = nalgebra::SMatrix::<f64, N_DOF, N_DOF>::identity();
         assert_eq!(a.fixed_view::<N_DOF, N_DOF>(0, N_DOF), identity);

@@ -320,23 +320,26 @@ impl Model for Plant {
             )
         });
         let robot = self.robot()?;
-        let variation = match needs_dynamics {
+        let tangent = match needs_dynamics {
             true => Some(
                 robot
                     .tangent(&self.y, &self.inputs())
-                    .and_then(|t| t.apply(&dy, &du))
                     .map_err(dynamics_error)?,
             ),
             false => None,
         };
+        let d_dynamics = match &tangent {
+            Some(t) => Some(t.apply(&dy, &du).map_err(dynamics_error)?),
+            None => None,
+        };
         let (d_sigma, d_sigma_dot) = joint_deflection(&dy);
         for (o, vr) in out.iter_mut().zip(unknowns) {
-            *o = match (Quantity::of(*vr), &variation) {
-                (Some(Quantity::State(i)), _) => dy[i],
-                (Some(Quantity::Derivative(i)), _) if i < N_DOF => dy[N_DOF + i],
-                (Some(Quantity::Derivative(i)), Some(v)) => v.derivative[i],
-                (Some(Quantity::Deflection(i)), _) => [d_sigma, d_sigma_dot].as_flattened()[i],
-                (Some(Quantity::Energy), Some(v)) => v.energy,
+            *o = match (Quantity::of(*vr), &tangent, &d_dynamics) {
+                (Some(Quantity::State(i)), _, _) => dy[i],
+                (Some(Quantity::Derivative(i)), _, _) if i < N_DOF => dy[N_DOF + i],
+                (Some(Quantity::Derivative(i)), _, Some(d)) => d[i],
+                (Some(Quantity::Deflection(i)), _, _) => [d_sigma, d_sigma_dot].as_flattened()[i],
+                (Some(Quantity::Energy), Some(t), _) => t.energy(&dy),
                 _ => {
                     return Err(ModelError::error(format!(
                         "cannot differentiate {}: the plant's directional derivatives are of \
@@ -540,9 +543,8 @@ mod tests {
             tau_m: [-2.0, 0.0],
             ..Inputs::default()
         };
-        let v = t.apply(&dy, &du).unwrap();
-        let d = v.derivative;
-        let expected = [1.0, 0.0, d[N_DOF + 2], d[N_DOF + 9], 0.5, v.energy];
+        let d = t.apply(&dy, &du).unwrap();
+        let expected = [1.0, 0.0, d[N_DOF + 2], d[N_DOF + 9], 0.5, t.energy(&dy)];
         assert_eq!(out, expected);
         let err = p
             .directional_derivative(&ctx(), &[vr("q1")], &[vr("k_b")], &[1.0], &mut [0.0])
